@@ -1,0 +1,9 @@
+# The robot model (used by tools/gaingen with nominal parameters and by the plant
+# with true parameters) and the true-plant simulator.
+add_library(repetita_model
+  model/src/toml_fields.cpp
+)
+add_library(repetita::model ALIAS repetita_model)
+target_include_directories(repetita_model PUBLIC model/include)
+target_link_libraries(repetita_model PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus)
+repetita_warnings(repetita_model)

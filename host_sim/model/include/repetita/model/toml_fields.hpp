@@ -1,0 +1,64 @@
+// Typed, checked reads from a toml++ table: every host-side config loader (robot,
+// controller, scenario) goes through these, so every bad input gets the same kind of
+// message: "<file>: <key>: expected <what>, got <what>". No default is ever used
+// silently: a key is either required or read with an explicit default by the caller.
+#pragma once
+
+#include <Eigen/Core>
+#include <toml++/toml.h>
+
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace repetita::config {
+
+// A configuration error. Tools catch it, print what() on one line and exit 2.
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Parses a TOML file; a missing file or syntax error becomes a ConfigError.
+toml::table parse_file(const std::string& path);
+
+// A view of one table inside a file, carrying the file name and the dotted key path
+// so errors can name them.
+class Fields {
+ public:
+  Fields(const toml::table& table, std::string file, std::string prefix = {});
+
+  const std::string& file() const { return file_; }
+  std::string key_path(std::string_view key) const;  // "prefix.key"
+  [[noreturn]] void fail(std::string_view key, const std::string& expected,
+                         const std::string& got) const;
+
+  bool has(std::string_view key) const;
+  double number(std::string_view key) const;                   // integer or float
+  double positive(std::string_view key) const;                 // > 0
+  double non_negative(std::string_view key) const;             // >= 0
+  long long integer(std::string_view key) const;
+  bool boolean(std::string_view key) const;
+  std::string string(std::string_view key) const;
+  std::string one_of(std::string_view key, const std::vector<std::string>& allowed) const;
+  std::vector<double> numbers(std::string_view key, std::size_t n) const;  // exactly n
+  Eigen::Vector3d vec3(std::string_view key) const;
+  Fields table(std::string_view key) const;                    // nested table
+  std::vector<Fields> array_of_tables(std::string_view key, std::size_t n) const;
+
+  // Rejects keys this loader does not know (typos must not be ignored silently).
+  void only(const std::vector<std::string>& known) const;
+
+ private:
+  const toml::node& node(std::string_view key) const;
+  const toml::table* table_;
+  std::string file_;
+  std::string prefix_;
+};
+
+// Describes a node's type for messages ("a string", "an array of 2", ...).
+std::string describe(const toml::node& node);
+
+}  // namespace repetita::config

@@ -1,0 +1,172 @@
+#include "repetita/model/toml_fields.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace repetita::config {
+
+toml::table parse_file(const std::string& path) {
+  try {
+    return toml::parse_file(path);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream os;
+    os << path;
+    if (e.source().begin.line > 0) os << ":" << e.source().begin.line;
+    os << ": " << e.description();
+    throw ConfigError(os.str());
+  }
+}
+
+std::string describe(const toml::node& node) {
+  switch (node.type()) {
+    case toml::node_type::string: return "a string";
+    case toml::node_type::integer: return "an integer";
+    case toml::node_type::floating_point: return "a number";
+    case toml::node_type::boolean: return "a boolean";
+    case toml::node_type::table: return "a table";
+    case toml::node_type::array:
+      return "an array of " + std::to_string(node.as_array()->size());
+    default: return "a date/time";
+  }
+}
+
+Fields::Fields(const toml::table& table, std::string file, std::string prefix)
+    : table_(&table), file_(std::move(file)), prefix_(std::move(prefix)) {}
+
+std::string Fields::key_path(std::string_view key) const {
+  return prefix_.empty() ? std::string(key) : prefix_ + "." + std::string(key);
+}
+
+void Fields::fail(std::string_view key, const std::string& expected,
+                  const std::string& got) const {
+  throw ConfigError(file_ + ": " + key_path(key) + ": expected " + expected + ", got " + got);
+}
+
+bool Fields::has(std::string_view key) const { return table_->contains(key); }
+
+const toml::node& Fields::node(std::string_view key) const {
+  const toml::node* n = table_->get(key);
+  if (n == nullptr) fail(key, "a value", "nothing (missing key)");
+  return *n;
+}
+
+static std::string number_text(double v) {
+  std::ostringstream os;
+  os.precision(17);
+  os << v;
+  return os.str();
+}
+
+double Fields::number(std::string_view key) const {
+  const toml::node& n = node(key);
+  double v = 0.0;
+  if (auto i = n.value_exact<int64_t>()) {
+    v = static_cast<double>(*i);
+  } else if (auto f = n.value_exact<double>()) {
+    v = *f;
+  } else {
+    fail(key, "a number", describe(n));
+  }
+  if (!std::isfinite(v)) fail(key, "a finite number", number_text(v));
+  return v;
+}
+
+double Fields::positive(std::string_view key) const {
+  const double v = number(key);
+  if (!(v > 0.0)) fail(key, "a number > 0", number_text(v));
+  return v;
+}
+
+double Fields::non_negative(std::string_view key) const {
+  const double v = number(key);
+  if (!(v >= 0.0)) fail(key, "a number >= 0", number_text(v));
+  return v;
+}
+
+long long Fields::integer(std::string_view key) const {
+  const toml::node& n = node(key);
+  if (auto i = n.value_exact<int64_t>()) return static_cast<long long>(*i);
+  fail(key, "an integer", describe(n));
+}
+
+bool Fields::boolean(std::string_view key) const {
+  const toml::node& n = node(key);
+  if (auto b = n.value_exact<bool>()) return *b;
+  fail(key, "a boolean (true or false)", describe(n));
+}
+
+std::string Fields::string(std::string_view key) const {
+  const toml::node& n = node(key);
+  if (auto s = n.value_exact<std::string>()) return *s;
+  fail(key, "a string", describe(n));
+}
+
+std::string Fields::one_of(std::string_view key, const std::vector<std::string>& allowed) const {
+  const std::string s = string(key);
+  if (std::find(allowed.begin(), allowed.end(), s) != allowed.end()) return s;
+  std::string list;
+  for (const auto& a : allowed) list += (list.empty() ? "\"" : ", \"") + a + "\"";
+  fail(key, "one of " + list, "\"" + s + "\"");
+}
+
+std::vector<double> Fields::numbers(std::string_view key, std::size_t n) const {
+  const toml::node& nd = node(key);
+  const toml::array* arr = nd.as_array();
+  const std::string expected = "an array of " + std::to_string(n) + " numbers";
+  if (arr == nullptr || arr->size() != n) fail(key, expected, describe(nd));
+  std::vector<double> out;
+  out.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const toml::node& e = *arr->get(i);
+    double v = 0.0;
+    if (auto x = e.value_exact<int64_t>()) {
+      v = static_cast<double>(*x);
+    } else if (auto f = e.value_exact<double>()) {
+      v = *f;
+    } else {
+      fail(key, expected, describe(e) + " at index " + std::to_string(i));
+    }
+    if (!std::isfinite(v)) fail(key, expected + " (finite)", number_text(v) + " at index " + std::to_string(i));
+    out.push_back(v);
+  }
+  return out;
+}
+
+Eigen::Vector3d Fields::vec3(std::string_view key) const {
+  const auto v = numbers(key, 3);
+  return Eigen::Vector3d(v[0], v[1], v[2]);
+}
+
+Fields Fields::table(std::string_view key) const {
+  const toml::node& n = node(key);
+  const toml::table* t = n.as_table();
+  if (t == nullptr) fail(key, "a table", describe(n));
+  return Fields(*t, file_, key_path(key));
+}
+
+std::vector<Fields> Fields::array_of_tables(std::string_view key, std::size_t n) const {
+  const toml::node& nd = node(key);
+  const toml::array* arr = nd.as_array();
+  const std::string expected = "an array of " + std::to_string(n) + " tables ([[" + std::string(key) + "]])";
+  if (arr == nullptr || arr->size() != n) fail(key, expected, describe(nd));
+  std::vector<Fields> out;
+  for (std::size_t i = 0; i < n; ++i) {
+    const toml::table* t = arr->get(i)->as_table();
+    if (t == nullptr) fail(key, expected, describe(*arr->get(i)) + " at index " + std::to_string(i));
+    out.emplace_back(*t, file_, key_path(key) + "[" + std::to_string(i) + "]");
+  }
+  return out;
+}
+
+void Fields::only(const std::vector<std::string>& known) const {
+  for (const auto& [k, v] : *table_) {
+    if (std::find(known.begin(), known.end(), std::string(k.str())) == known.end()) {
+      std::string list;
+      for (const auto& a : known) list += (list.empty() ? "" : ", ") + a;
+      throw ConfigError(file_ + ": " + key_path(k.str()) + ": unknown key (expected one of: " + list + ")");
+    }
+  }
+}
+
+}  // namespace repetita::config
