@@ -22,6 +22,10 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 add_subdirectory(firmware)
 add_subdirectory(hal)
 
+if(CMAKE_CROSSCOMPILING)
+  add_subdirectory(firmware/mcu)
+endif()
+
 if(NOT CMAKE_CROSSCOMPILING)
   find_package(tomlplusplus 3 REQUIRED)
   find_package(CLI11 REQUIRED)

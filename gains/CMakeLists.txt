@@ -1,1 +1,1 @@
-# gains
+# Gain tables generated at build time from the controller configurations here.

@@ -1,1 +1,2 @@
-# hal
+# HAL: interfaces the firmware core sees, and their implementations.
+# The CAN codec builds everywhere; the SocketCAN transport only on Linux hosts.

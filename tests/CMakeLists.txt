@@ -1,1 +1,8 @@
-# tests
+# Catch2 tests, one folder per area; every area links the shared Catch2 main.
+add_library(repetita_catch_main STATIC catch_main.cpp)
+target_link_libraries(repetita_catch_main PUBLIC Catch2::Catch2)
+
+add_subdirectory(model)
+add_subdirectory(gaingen)
+add_subdirectory(firmware)
+add_subdirectory(can)

@@ -1,1 +1,3 @@
-# tools
+# Host tools: model CLI, gain-table generator, runners, benchmarks.
+add_subdirectory(model_cli)
+add_subdirectory(gaingen)

@@ -1,0 +1,1 @@
+# repetita-model CLI
