@@ -1,0 +1,91 @@
+#include "repetita/scenario/scenario.hpp"
+
+#include "repetita/model/toml_fields.hpp"
+
+#include <filesystem>
+
+namespace repetita::scenario {
+
+namespace {
+
+std::string resolve(const std::string& file, const std::string& relative) {
+  const std::filesystem::path p(relative);
+  if (p.is_absolute()) return p.string();
+  return (std::filesystem::path(file).parent_path() / p).lexically_normal().string();
+}
+
+void require_file(const config::Fields& f, const std::string& key, const std::string& path) {
+  if (!std::filesystem::is_regular_file(path)) f.fail(key, "an existing file", "\"" + path + "\"");
+}
+
+}  // namespace
+
+Scenario load_scenario(const std::string& path) {
+  const toml::table root = config::parse_file(path);
+  const config::Fields f(root, path);
+  f.only({"name", "description", "controller", "true_robot", "true_scale", "duration_s", "tdc",
+          "initial", "plant", "disturbance", "measurement", "paper"});
+
+  Scenario s;
+  s.file = path;
+  s.name = f.string("name");
+  if (s.name.empty()) f.fail("name", "a non-empty string", "\"\"");
+  s.description = f.has("description") ? f.string("description") : std::string();
+  s.controller_config = resolve(path, f.string("controller"));
+  require_file(f, "controller", s.controller_config);
+  s.true_robot = resolve(path, f.string("true_robot"));
+  require_file(f, "true_robot", s.true_robot);
+  s.true_scale = f.positive("true_scale");
+  s.duration_s = f.positive("duration_s");
+  s.tdc = f.boolean("tdc");
+
+  const config::Fields init = f.table("initial");
+  init.only({"on_trajectory", "q_rad", "qd_radps"});
+  s.start_on_trajectory = init.boolean("on_trajectory");
+  if (s.start_on_trajectory) {
+    if (init.has("q_rad")) init.fail("q_rad", "no value when on_trajectory = true", "a value");
+    if (init.has("qd_radps")) init.fail("qd_radps", "no value when on_trajectory = true", "a value");
+  } else {
+    s.q0_rad = init.vec3("q_rad");
+    s.qd0_radps = init.vec3("qd_radps");
+  }
+
+  const config::Fields plant = f.table("plant");
+  plant.only({"inductance", "substeps"});
+  s.inductance = plant.boolean("inductance");
+  const long long substeps = plant.integer("substeps");
+  if (substeps < 1 || substeps > 1000) plant.fail("substeps", "an integer in [1, 1000]", std::to_string(substeps));
+  s.substeps = static_cast<int>(substeps);
+
+  const config::Fields dist = f.table("disturbance");
+  dist.only({"seed", "amplitude_v", "hold_s"});
+  const long long seed = dist.integer("seed");
+  if (seed < 0) dist.fail("seed", "an integer >= 0", std::to_string(seed));
+  s.disturbance_seed = static_cast<std::uint64_t>(seed);
+  s.disturbance_amplitude_v = dist.non_negative("amplitude_v");
+  s.disturbance_hold_s = dist.positive("hold_s");
+
+  const config::Fields meas = f.table("measurement");
+  meas.only({"position", "counts_per_rev", "velocity"});
+  const std::string pos = meas.one_of("position", {"exact", "encoder"});
+  s.position = pos == "exact" ? PositionSensor::kExact : PositionSensor::kEncoder;
+  if (s.position == PositionSensor::kEncoder) {
+    s.counts_per_rev = meas.integer("counts_per_rev");
+    if (s.counts_per_rev < 4) meas.fail("counts_per_rev", "an integer >= 4", std::to_string(s.counts_per_rev));
+  } else if (meas.has("counts_per_rev")) {
+    meas.fail("counts_per_rev", "no value when position = \"exact\"", "a value");
+  }
+  const std::string vel = meas.one_of("velocity", {"exact", "difference"});
+  s.velocity = vel == "exact" ? VelocitySensor::kExact : VelocitySensor::kBackwardDifference;
+
+  if (f.has("paper")) {
+    const config::Fields paper = f.table("paper");
+    paper.only({"figure", "max_abs_error_rad", "final_error_norm_rad"});
+    s.paper.figure = paper.string("figure");
+    if (paper.has("max_abs_error_rad")) s.paper.max_abs_error_rad = paper.vec3("max_abs_error_rad");
+    if (paper.has("final_error_norm_rad")) s.paper.final_error_norm_rad = paper.positive("final_error_norm_rad");
+  }
+  return s;
+}
+
+}  // namespace repetita::scenario
