@@ -1,3 +1,21 @@
 # The controller core: no heap, no OS, no exceptions; float32; same source for host and MCU.
 add_library(repetita_firmware_headers INTERFACE)
 target_include_directories(repetita_firmware_headers INTERFACE include)
+
+# repetita_firmware: the core (Controller, faults, table validation, loop glue).
+# - EIGEN_NO_MALLOC: any Eigen heap allocation in the core asserts (debug builds);
+#   the link guard in tests/firmware makes it a build-time guarantee.
+# - EIGEN_DONT_VECTORIZE and -ffp-contract=off: host (SSE) and MCU (VFP with VFMA)
+#   must evaluate the same float32 operations in the same order, so their commands
+#   are bit-identical; no SIMD reductions, no fused multiply-add.
+#   All three Eigen definitions are PRIVATE: the public headers use plain float
+#   arrays, never Eigen types, so no Eigen code of the core is compiled in a caller's
+#   translation unit, and callers (the SIL runner's plant, tools using dynamic Eigen)
+#   are not forced into EIGEN_NO_MALLOC. The firmware tests add it themselves.
+# - -fno-exceptions -fno-rtti: the MCU build has neither; the host build proves it.
+add_library(repetita_firmware STATIC src/controller.cpp)
+target_link_libraries(repetita_firmware PUBLIC repetita_firmware_headers repetita_hal_interfaces
+  PRIVATE Eigen3::Eigen)
+target_compile_definitions(repetita_firmware PRIVATE EIGEN_NO_MALLOC EIGEN_DONT_VECTORIZE)
+target_compile_options(repetita_firmware PRIVATE -ffp-contract=off -fno-exceptions -fno-rtti)
+repetita_warnings(repetita_firmware)

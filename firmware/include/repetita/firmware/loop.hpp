@@ -1,0 +1,67 @@
+// The firmware loop glue: one control period against a board type, the same source in
+// the Linux controller process, the SIL runner and the MCU main.
+//
+// `Hal` is any type with the three static HAL interfaces (hal/include/repetita/hal/):
+//     hal::Status wait(hal::TickInfo&);             // tick source, measured period
+//     hal::Status read(hal::EncoderSample&);        // encoders
+//     hal::Status write(const hal::MotorVoltages&); // motors
+// A template, not virtual calls: on the MCU it inlines into the timer ISR.
+#pragma once
+
+#include "repetita/firmware/controller.hpp"
+#include "repetita/hal/encoder.hpp"
+#include "repetita/hal/motor.hpp"
+#include "repetita/hal/tick_source.hpp"
+
+namespace repetita::fw {
+
+struct LoopResult {
+  repetita::hal::Status status;  // worst HAL status seen this period
+  Command command;               // what was commanded (0 V when faulted)
+};
+
+// wait for the tick -> read encoders -> tick (checks period, staleness, finiteness) ->
+// write voltages. A HAL timeout on read latches kFaultFeedbackMissing; a HAL error
+// latches kFaultHalError. Voltages are written every period, zeros when faulted, so
+// the drive always hears the safe command.
+template <class Hal>
+LoopResult run_one_tick(Controller& ctl, Hal& hal) {
+  static_assert(repetita::hal::is_tick_source<Hal>::value, "Hal needs Status wait(TickInfo&)");
+  static_assert(repetita::hal::is_encoder_input<Hal>::value,
+                "Hal needs Status read(EncoderSample&)");
+  static_assert(repetita::hal::is_motor_output<Hal>::value,
+                "Hal needs Status write(const MotorVoltages&)");
+  using repetita::hal::Status;
+  LoopResult r{Status::kOk, Command{}};
+
+  repetita::hal::TickInfo tick{};
+  const Status ts = hal.wait(tick);
+  repetita::hal::EncoderSample sample{};
+  const Status rs = (ts == Status::kOk) ? hal.read(sample) : Status::kOk;
+  if (ts != Status::kOk) {
+    ctl.latch_fault(kFaultHalError);
+    r.status = ts;
+    r.command = ctl.tick_without_measurement();
+  } else if (rs == Status::kTimeout) {
+    r.status = rs;
+    r.command = ctl.tick_without_measurement();
+  } else if (rs != Status::kOk) {
+    ctl.latch_fault(kFaultHalError);
+    r.status = rs;
+    r.command = ctl.tick(sample, tick.measured_period_s);  // faulted: the safe command
+  } else {
+    r.command = ctl.tick(sample, tick.measured_period_s);
+  }
+
+  repetita::hal::MotorVoltages out{};
+  for (int j = 0; j < kJoints; ++j) out.V_v[j] = r.command.V_v[j];
+  const Status ws = hal.write(out);
+  if (ws != Status::kOk) {
+    ctl.latch_fault(kFaultHalError);
+    r.status = ws;
+    r.command.faults = ctl.faults();
+  }
+  return r;
+}
+
+}  // namespace repetita::fw

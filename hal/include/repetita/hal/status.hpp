@@ -1,0 +1,45 @@
+// HAL return status and the plain data the controller loop moves through the HAL.
+//
+// Shape of the HAL (why): the interfaces are *static* (compile-time) requirements on a
+// type, not virtual base classes, in the style of modm's HAL: the control loop
+// (firmware/include/repetita/firmware/loop.hpp) is a template over the board type, so
+// on the MCU every HAL call inlines into the timer interrupt with no vtable and no
+// indirect call, while the Linux controller process and the SIL runner plug in their
+// own types with the same loop source. Like ros2_control's read(time, period) /
+// write(time, period), every call returns a small Status and the measured period is
+// passed in, never assumed. All data here is fixed-size plain structs: no heap, no
+// exceptions, no OS header.
+#pragma once
+
+#include <cstdint>
+
+namespace repetita::hal {
+
+inline constexpr int kJoints = 3;  // the arm's joints = motors (one encoder each)
+
+// Stable numeric values: they appear in logs and traces.
+enum class Status : std::uint8_t {
+  kOk = 0,
+  kTimeout = 1,  // nothing arrived before the deadline (e.g. no encoder frame)
+  kError = 2,    // the device or bus failed
+};
+
+// One encoder reading of every joint, taken at one instant.
+struct EncoderSample {
+  float q_rad[kJoints];       // joint position (after the gear)
+  float qd_radps[kJoints];    // joint velocity
+  std::uint64_t timestamp_ns; // when it was sampled (monotonic clock); must advance
+};
+
+// Motor armature voltages to apply, one per joint.
+struct MotorVoltages {
+  float V_v[kJoints];
+};
+
+// What the tick source reports when it wakes the loop.
+struct TickInfo {
+  std::uint64_t now_ns;     // monotonic time of this tick
+  float measured_period_s;  // time since the previous tick, as measured
+};
+
+}  // namespace repetita::hal
