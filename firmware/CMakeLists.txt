@@ -19,3 +19,15 @@ target_link_libraries(repetita_firmware PUBLIC repetita_firmware_headers repetit
 target_compile_definitions(repetita_firmware PRIVATE EIGEN_NO_MALLOC EIGEN_DONT_VECTORIZE)
 target_compile_options(repetita_firmware PRIVATE -ffp-contract=off -fno-exceptions -fno-rtti)
 repetita_warnings(repetita_firmware)
+
+# Host-only helpers (tests, benchmarks, SIL fixtures): synthetic in-memory tables.
+if(NOT CMAKE_CROSSCOMPILING)
+  add_library(repetita_firmware_testing INTERFACE)
+  target_include_directories(repetita_firmware_testing INTERFACE testing/include)
+  target_link_libraries(repetita_firmware_testing INTERFACE repetita_firmware_headers)
+endif()
+
+# The core's sources, for test executables that must compile them with extra checks
+# (EIGEN_RUNTIME_NO_MALLOC and live asserts; tests/firmware).
+set(REPETITA_FIRMWARE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/controller.cpp CACHE INTERNAL
+  "controller core sources")

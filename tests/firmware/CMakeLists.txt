@@ -1,1 +1,62 @@
-# tests for firmware
+# tests for firmware: the controller core, its loop glue, and the no-heap proofs.
+
+add_executable(test_firmware test_controller.cpp test_loop.cpp)
+target_link_libraries(test_firmware PRIVATE repetita_firmware repetita_firmware_testing
+  repetita_catch_main)
+# Same Eigen malloc policy as the core itself (the core's definitions are PRIVATE).
+target_compile_definitions(test_firmware PRIVATE EIGEN_NO_MALLOC)
+repetita_warnings(test_firmware)
+catch_discover_tests(test_firmware)
+
+# --- No heap, proof 1 (run time): the core compiled again with EIGEN_RUNTIME_NO_MALLOC
+# and live asserts (NDEBUG removed even in Release), tick() run with
+# set_is_malloc_allowed(false), and every malloc/new counted through --wrap.
+add_executable(test_firmware_no_malloc test_no_malloc.cpp ${REPETITA_FIRMWARE_SOURCES})
+target_link_libraries(test_firmware_no_malloc PRIVATE repetita_firmware_headers
+  repetita_hal_interfaces repetita_firmware_testing repetita_catch_main Eigen3::Eigen)
+target_compile_definitions(test_firmware_no_malloc PRIVATE EIGEN_RUNTIME_NO_MALLOC
+  EIGEN_DONT_VECTORIZE)
+target_compile_options(test_firmware_no_malloc PRIVATE -UNDEBUG -ffp-contract=off)
+target_link_options(test_firmware_no_malloc PRIVATE
+  -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc)
+repetita_warnings(test_firmware_no_malloc)
+if(NOT REPETITA_SANITIZE)  # ASan intercepts malloc itself; the counting wrap then lies
+  catch_discover_tests(test_firmware_no_malloc)
+endif()
+
+# --- No heap, proof 2 (link time): every allocation entry point is wrapped and no
+# __wrap_ symbol exists, so a reference to any of them from the core is an undefined
+# symbol and the link fails. Built in ALL: adding `new` to the firmware breaks the build.
+set(REPETITA_HEAP_SYMBOLS malloc free calloc realloc aligned_alloc posix_memalign memalign
+  _Znwm _Znam _ZnwmRKSt9nothrow_t _ZnamRKSt9nothrow_t _ZnwmSt11align_val_t
+  _ZnamSt11align_val_t _ZdlPv _ZdaPv _ZdlPvm _ZdaPvm _ZdlPvSt11align_val_t
+  _ZdaPvSt11align_val_t __cxa_allocate_exception __cxa_throw)
+set(guard_wraps "")
+foreach(sym IN LISTS REPETITA_HEAP_SYMBOLS)
+  list(APPEND guard_wraps "-Wl,--wrap=${sym}")
+endforeach()
+
+add_executable(firmware_link_guard link_guard_main.cpp)
+target_link_libraries(firmware_link_guard PRIVATE repetita_firmware)
+target_compile_options(firmware_link_guard PRIVATE -fno-exceptions -fno-rtti)
+target_link_options(firmware_link_guard PRIVATE ${guard_wraps})
+repetita_warnings(firmware_link_guard)
+if(NOT REPETITA_SANITIZE)  # the sanitizer runtime links its own allocator
+  add_test(NAME fw_link_guard_runs COMMAND firmware_link_guard)
+endif()
+
+# The canary: a heap-using TU linked the same way must fail to link.
+add_executable(firmware_heap_canary EXCLUDE_FROM_ALL heap_canary.cpp)
+target_link_libraries(firmware_heap_canary PRIVATE repetita_firmware)
+target_compile_options(firmware_heap_canary PRIVATE -fno-exceptions -fno-rtti)
+target_link_options(firmware_heap_canary PRIVATE ${guard_wraps})
+add_test(NAME fw_link_guard_rejects_heap
+  COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DTARGET=firmware_heap_canary
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_link_failure.cmake)
+
+# --- No heap, proof 3 (symbols): the core's objects reference no allocator, no
+# exception machinery.
+add_test(NAME fw_no_heap_symbols
+  COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DLIB=$<TARGET_FILE:repetita_firmware>
+          "-DSYMBOLS=${REPETITA_HEAP_SYMBOLS}"
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_heap_symbols.cmake)

@@ -1,0 +1,110 @@
+# firmware/mcu: Cortex-M4F images for the STM32F405 (QEMU 7.2's netduinoplus2 board):
+# startup, vector table, linker script, semihosting, the no-heap guard, the size report,
+# and the tests that run the images under QEMU (CMAKE_CROSSCOMPILING_EMULATOR, set by
+# cmake/arm-none-eabi.cmake). Only added in the cross build (`mcu` presets).
+
+set(REPETITA_MCU_LINKER_SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/stm32f405.ld)
+set(REPETITA_SIZE_REPORT ${PROJECT_SOURCE_DIR}/tools/size-report)
+
+# Start-up and run-time support, linked into every image as objects (an archive member
+# would only be pulled in if referenced, and nothing references the vector table).
+add_library(repetita_mcu_runtime OBJECT
+  src/startup.c
+  src/runtime.cpp
+  src/semihosting.cpp
+  src/writer.cpp)
+target_include_directories(repetita_mcu_runtime PUBLIC include)
+repetita_warnings(repetita_mcu_runtime)
+
+# The no-heap guard. Every reference to an allocator is redirected to __wrap_<name>,
+# which nothing defines, so an image that calls one -- directly, through newlib's stdio,
+# or through operator new -- fails to link ("undefined reference to `__wrap_malloc'").
+# The linker script asserts in addition that no allocator is defined in the image.
+# Proven by the mcu.no_heap.* tests below, which must fail to link on purpose.
+set(REPETITA_MCU_NO_HEAP_SYMBOLS
+  malloc free calloc realloc memalign aligned_alloc posix_memalign valloc pvalloc
+  _malloc_r _free_r _calloc_r _realloc_r _memalign_r
+  _sbrk _sbrk_r
+  _Znwj _Znaj _ZnwjRKSt9nothrow_t _ZnajRKSt9nothrow_t _ZnwjSt11align_val_t _ZnajSt11align_val_t
+  _ZdlPv _ZdaPv _ZdlPvj _ZdaPvj _ZdlPvSt11align_val_t _ZdaPvSt11align_val_t)
+list(TRANSFORM REPETITA_MCU_NO_HEAP_SYMBOLS PREPEND "-Wl,--wrap=" OUTPUT_VARIABLE _repetita_mcu_wrap)
+
+# repetita_mcu_image(<target> <sources>... [NO_SIZE_REPORT])
+# An executable <target>.elf for the board, with the startup code, the linker script,
+# the no-heap guard, a map file, and (unless NO_SIZE_REPORT) the size report printed
+# after every link and written to <target>.size.json.
+function(repetita_mcu_image target)
+  cmake_parse_arguments(PARSE_ARGV 1 arg "NO_SIZE_REPORT;EXCLUDE_FROM_ALL" "" "")
+  if(arg_EXCLUDE_FROM_ALL)
+    add_executable(${target} EXCLUDE_FROM_ALL ${arg_UNPARSED_ARGUMENTS})
+  else()
+    add_executable(${target} ${arg_UNPARSED_ARGUMENTS})
+  endif()
+  set_target_properties(${target} PROPERTIES SUFFIX ".elf" LINK_DEPENDS ${REPETITA_MCU_LINKER_SCRIPT})
+  target_link_libraries(${target} PRIVATE repetita_mcu_runtime)
+  target_link_options(${target} PRIVATE
+    -nostartfiles
+    -T${REPETITA_MCU_LINKER_SCRIPT}
+    -Wl,-Map=$<TARGET_FILE_DIR:${target}>/${target}.map
+    -Wl,--cref
+    ${_repetita_mcu_wrap})
+  repetita_warnings(${target})
+  if(NOT arg_NO_SIZE_REPORT)
+    add_custom_command(TARGET ${target} POST_BUILD
+      COMMAND ${REPETITA_SIZE_REPORT} $<TARGET_FILE:${target}>
+              --objdump ${CMAKE_OBJDUMP} --nm ${CMAKE_NM}
+              --json $<TARGET_FILE_DIR:${target}>/${target}.size.json
+      VERBATIM)
+  endif()
+endfunction()
+
+# repetita_mcu_test(<name> <target> [ARGS <qemu args>...] [STATUS <n>] [OUTPUT <regex>])
+# Runs the image in QEMU. Without STATUS: passes on exit status 0. With STATUS: passes
+# only on exactly that status (semihosting's SYS_EXIT_EXTENDED carries it).
+function(repetita_mcu_test name target)
+  cmake_parse_arguments(PARSE_ARGV 2 arg "" "STATUS;OUTPUT" "ARGS")
+  if(NOT DEFINED arg_STATUS)
+    add_test(NAME ${name} COMMAND ${target} ${arg_ARGS})
+    if(DEFINED arg_OUTPUT)
+      set_tests_properties(${name} PROPERTIES PASS_REGULAR_EXPRESSION "${arg_OUTPUT}")
+    endif()
+  else()
+    set(cmd ${CMAKE_CROSSCOMPILING_EMULATOR} $<TARGET_FILE:${target}> ${arg_ARGS})
+    string(REPLACE ";" "\\;" cmd "${cmd}")
+    add_test(NAME ${name} COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${cmd}" -DEXPECT_STATUS=${arg_STATUS}
+      "-DEXPECT_OUTPUT=${arg_OUTPUT}" -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/expect-run.cmake)
+  endif()
+  set_tests_properties(${name} PROPERTIES LABELS mcu TIMEOUT 120)
+endfunction()
+
+# --- Smoke image: startup, FPU, Eigen, before the controller exists ---------------------
+repetita_mcu_image(mcu_smoke apps/smoke_main.cpp)
+target_link_libraries(mcu_smoke PRIVATE Eigen3::Eigen)
+repetita_mcu_test(mcu.smoke mcu_smoke OUTPUT "smoke: PASS")
+
+# --- Failure paths reach ctest with their own exit status -------------------------------
+repetita_mcu_image(mcu_probe apps/probe_main.cpp NO_SIZE_REPORT)
+repetita_mcu_test(mcu.exit_status mcu_probe ARGS -append "exit 42" STATUS 42 OUTPUT "probe: exit 42")
+repetita_mcu_test(mcu.exit_status_zero mcu_probe ARGS -append "exit 0" STATUS 0)
+repetita_mcu_test(mcu.assert mcu_probe ARGS -append "assert" STATUS 134
+  OUTPUT "ASSERTION FAILED: answer == 42 at [^\n]*probe_main.cpp:[0-9]+")
+repetita_mcu_test(mcu.fault mcu_probe ARGS -append "fault" STATUS 3 OUTPUT "FAULT: exception [0-9]+ pc=0x")
+repetita_mcu_test(mcu.stack_overflow mcu_probe ARGS -append "stack" STATUS 3 OUTPUT "FAULT: exception")
+
+# --- The no-heap guard, proven: these images must NOT link ------------------------------
+# Each test builds one probe target in this build tree and passes only if the link fails
+# with the guard's message. RESOURCE_LOCK: one build at a time in the tree.
+foreach(probe malloc new snprintf)
+  repetita_mcu_image(mcu_heap_probe_${probe} apps/heap_probe_${probe}.cpp EXCLUDE_FROM_ALL NO_SIZE_REPORT)
+endforeach()
+foreach(probe malloc new snprintf)
+  if(probe STREQUAL "new")
+    set(expected "undefined reference to `__wrap__Znwj'")
+  else()
+    set(expected "undefined reference to `__wrap_(_?malloc(_r)?|_sbrk(_r)?)'")
+  endif()
+  add_test(NAME mcu.no_heap.${probe}
+    COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${CMAKE_COMMAND}\;--build\;${CMAKE_BINARY_DIR}\;--target\;mcu_heap_probe_${probe}"
+            -DEXPECT_STATUS=1 "-DEXPECT_OUTPUT=${expected}" -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/expect-run.cmake)
+  set_tests_properties(mcu.no_heap.${probe} PROPERTIES LABELS mcu TIMEOUT 120 RESOURCE_LOCK repetita_mcu_build_tree)
+endforeach()

@@ -1,0 +1,20 @@
+cmake_policy(SET CMP0057 NEW)  # if(... IN_LIST ...)
+# ctest script: fail if the firmware library LIB references (undefined symbol) any of
+# SYMBOLS: the allocator, operator new/delete, the exception allocator and throw.
+execute_process(COMMAND ${NM} --undefined-only ${LIB} RESULT_VARIABLE rc
+  OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "${NM} failed on ${LIB}: ${err}")
+endif()
+string(REPLACE "\n" ";" lines "${out}")
+set(bad "")
+foreach(line IN LISTS lines)
+  string(REGEX REPLACE "^[ \t]*U[ \t]+" "" sym "${line}")
+  if(sym IN_LIST SYMBOLS)
+    list(APPEND bad "${sym}")
+  endif()
+endforeach()
+if(bad)
+  message(FATAL_ERROR "${LIB} references heap/exception symbols: ${bad}")
+endif()
+message(STATUS "${LIB}: no reference to ${SYMBOLS}")
