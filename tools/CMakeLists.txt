@@ -1,3 +1,4 @@
 # Host tools: model CLI, gain-table generator, runners, benchmarks.
 add_subdirectory(model_cli)
 add_subdirectory(gaingen)
+add_subdirectory(bench)
