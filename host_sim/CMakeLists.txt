@@ -2,6 +2,7 @@
 # with true parameters) and the true-plant simulator.
 add_library(repetita_model
   model/src/toml_fields.cpp
+  model/src/robot.cpp
 )
 add_library(repetita::model ALIAS repetita_model)
 target_include_directories(repetita_model PUBLIC model/include)

@@ -1,1 +1,15 @@
-# tests for model
+# Robot model: closed form vs KDL, properties, M/N/W, loader errors.
+file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
+
+add_executable(repetita_model_tests
+  test_model_kdl.cpp
+  test_model_terms.cpp
+  test_load_robot.cpp
+)
+target_include_directories(repetita_model_tests SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+target_link_libraries(repetita_model_tests PRIVATE repetita::model repetita_catch_main ${orocos_kdl_LIBRARIES})
+target_compile_definitions(repetita_model_tests PRIVATE
+  REPETITA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  REPETITA_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/tmp")
+repetita_warnings(repetita_model_tests)
+catch_discover_tests(repetita_model_tests TEST_PREFIX "model:")

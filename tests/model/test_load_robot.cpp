@@ -1,0 +1,113 @@
+// load_robot: the paper's file loads to Tables 1-3; every kind of bad input is a
+// ConfigError naming the file and the key.
+#include "repetita/model/robot.hpp"
+#include "repetita/model/toml_fields.hpp"
+#include "test_support.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <string>
+
+using namespace repetita;
+using config::ConfigError;
+
+namespace {
+
+std::string replace_once(std::string text, const std::string& from, const std::string& to) {
+  const auto pos = text.find(from);
+  REQUIRE(pos != std::string::npos);
+  return text.replace(pos, from.size(), to);
+}
+
+std::string without_third_link(std::string text) {
+  const auto from = text.find("[[link]]\ndh = { d_m = 0.0, a_m = 0.93");
+  const auto to = text.find("# Table 3");
+  REQUIRE(from != std::string::npos);
+  REQUIRE(to != std::string::npos);
+  return text.erase(from, to - from);
+}
+
+// Loads a variant of the paper's file and returns the error message ("" if none).
+std::string load_error(const std::string& name, const std::string& text) {
+  const std::string path = test::write_temp(name, text);
+  try {
+    model::load_robot(path);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST_CASE("paper-arm.toml loads as Tables 1-3", "[model][config]") {
+  const auto p = test::paper_robot();
+  CHECK(p.g_mps2 == 9.8);
+  CHECK(p.dh[0].d_m == 0.28);
+  CHECK(p.dh[1].a_m == 0.76);
+  CHECK(p.dh[2].a_m == 0.93);
+  CHECK(p.links[1].mass_kg == 18.18);
+  CHECK(p.links[0].com_m(1) == -0.22);
+  CHECK(p.links[2].inertia_kgm2(2, 2) == 0.93);
+  CHECK(p.links[2].inertia_kgm2(1, 1) == 0.92);
+  for (const auto& m : p.motors) {
+    CHECK(m.K_b == 0.26);
+    CHECK(m.K_m == 0.26);
+    CHECK(m.r == 0.01);
+    CHECK(m.L_a == 0.001);
+  }
+}
+
+TEST_CASE("bad robot files name the file and the key", "[model][config]") {
+  const std::string good = test::read_text(test::paper_robot_path());
+  struct Case {
+    const char* name;
+    std::string text;
+    const char* key;
+    const char* expected;
+  };
+  const Case cases[] = {
+      {"missing_key.toml", replace_once(good, "mass_kg = 18.18\n", ""), "link[1].mass_kg", "missing key"},
+      {"wrong_type.toml", replace_once(good, "mass_kg = 18.18", "mass_kg = \"heavy\""), "link[1].mass_kg",
+       "expected a number, got a string"},
+      {"negative_mass.toml", replace_once(good, "mass_kg = 10.99", "mass_kg = -10.99"), "link[2].mass_kg",
+       "expected a number > 0"},
+      {"zero_mass.toml", replace_once(good, "mass_kg = 19.0", "mass_kg = 0.0"), "link[0].mass_kg",
+       "expected a number > 0"},
+      {"not_pd.toml", replace_once(good, "[0.18, 1.32, 1.31, 0.0, 0.0, 0.0]", "[0.18, 1.32, 1.31, 0.5, 0.0, 0.0]"),
+       "link[1].inertia_kgm2", "positive-definite"},
+      {"negative_inertia.toml", replace_once(good, "[0.34, 0.36, 0.31,", "[-0.34, 0.36, 0.31,"),
+       "link[0].inertia_kgm2", "positive-definite"},
+      {"triangle.toml", replace_once(good, "[0.07, 0.92, 0.93,", "[0.07, 0.92, 2.93,"), "link[2].inertia_kgm2",
+       "triangle inequality"},
+      {"unknown_key.toml", replace_once(good, "mass_kg = 19.0", "mass_kg = 19.0\nmas_kg = 19.0"), "link[0].mas_kg",
+       "unknown key"},
+      {"unknown_top.toml", "gravity = 9.8\n" + good, "gravity", "unknown key"},
+      {"motor_zero.toml", replace_once(good, "R_a_ohm = 1.26", "R_a_ohm = 0"), "motor[0].R_a_ohm",
+       "expected a number > 0"},
+      {"motor_negative_km.toml", replace_once(good, "K_m_Nm_per_A = 0.26", "K_m_Nm_per_A = -0.26"),
+       "motor[0].K_m_Nm_per_A", "expected a number > 0"},
+      {"non_finite.toml", replace_once(good, "r = 0.01", "r = nan"), "motor[0].r", "finite"},
+      {"short_com.toml", replace_once(good, "com_m = [-0.51, 0.0, 0.0]", "com_m = [-0.51, 0.0]"), "link[1].com_m",
+       "an array of 3 numbers"},
+      {"two_links.toml", without_third_link(good), "link", "an array of 3 tables"},
+      {"geometry.toml", replace_once(good, "a_m = 0.0, alpha_rad = 1.5707963267948966", "a_m = 0.1, alpha_rad = 1.5707963267948966"),
+       "link[0].dh.a_m", "articulated arm"},
+  };
+  for (const auto& c : cases) {
+    const std::string msg = load_error(c.name, c.text);
+    INFO(c.name << ": " << msg);
+    CHECK(msg.find(c.name) != std::string::npos);
+    CHECK(msg.find(std::string(": ") + c.key + ":") != std::string::npos);
+    CHECK(msg.find(c.expected) != std::string::npos);
+  }
+}
+
+TEST_CASE("a missing robot file is a ConfigError naming it", "[model][config]") {
+  try {
+    model::load_robot("/nonexistent/robot.toml");
+    FAIL("no error");
+  } catch (const ConfigError& e) {
+    CHECK(std::string(e.what()).find("/nonexistent/robot.toml") != std::string::npos);
+  }
+}
