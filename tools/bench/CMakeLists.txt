@@ -5,3 +5,10 @@ add_executable(repetita-bench-firmware bench_firmware.cpp)
 target_link_libraries(repetita-bench-firmware PRIVATE repetita_firmware repetita_firmware_testing
   benchmark::benchmark_main)
 repetita_warnings(repetita-bench-firmware)
+# When the generated paper table exists (gains/, configured after tools/), also time a
+# tick on it; TARGET_EXISTS is evaluated at generate time, so the order does not matter.
+set(have_paper "$<TARGET_EXISTS:repetita_table_paper_95>")
+target_link_libraries(repetita-bench-firmware PRIVATE
+  "$<${have_paper}:repetita_table_paper_95>")
+target_compile_definitions(repetita-bench-firmware PRIVATE
+  "$<${have_paper}:REPETITA_BENCH_HAVE_PAPER_95>")

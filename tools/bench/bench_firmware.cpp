@@ -8,25 +8,28 @@
 
 #include "repetita/firmware/controller.hpp"
 #include "repetita/firmware/testing/synthetic_table.hpp"
+#ifdef REPETITA_BENCH_HAVE_PAPER_95
+#include "repetita/tables/paper_95.hpp"
+#endif
 
 namespace {
 
 using namespace repetita::fw;
 
-void tick_loop(benchmark::State& state, std::uint32_t stride, bool tdc) {
-  const auto table = testing::make_random_table(20000u, stride, 1234u);
+void tick_loop(benchmark::State& state, const GainTable& table, bool tdc) {
+  const std::uint32_t n = table.header->n_steps, stride = table.header->stride;
   Controller c;
   Settings s;
   s.tdc_enabled = tdc;
-  if (c.init(table.view(), s) != TableError::kOk) {
-    state.SkipWithError("synthetic table rejected");
+  if (c.init(table, s) != TableError::kOk) {
+    state.SkipWithError("table rejected");
     return;
   }
   Measurement m{};
   std::uint64_t t_ns = 0;
   std::uint32_t k = 0;
   for (auto _ : state) {
-    const TableStep& ref = table.steps[(k % 20000u) / stride];
+    const TableStep& ref = table.steps[(k % n) / stride];
     const float wiggle = 1e-5f * static_cast<float>(k & 15u);
     for (int j = 0; j < kJoints; ++j) {
       m.q_rad[j] = ref.q_d_rad[j] + wiggle;
@@ -41,15 +44,24 @@ void tick_loop(benchmark::State& state, std::uint32_t stride, bool tdc) {
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
 }
 
-void BM_Tick_Stride20(benchmark::State& st) { tick_loop(st, 20u, true); }
-void BM_Tick_Stride1(benchmark::State& st) { tick_loop(st, 1u, true); }
-void BM_Tick_Stride20_NoTdc(benchmark::State& st) { tick_loop(st, 20u, false); }
+const testing::OwnedTable& synthetic(std::uint32_t stride) {
+  static const testing::OwnedTable t20 = testing::make_random_table(20000u, 20u, 1234u);
+  static const testing::OwnedTable t1 = testing::make_random_table(20000u, 1u, 1234u);
+  return stride == 1u ? t1 : t20;
+}
+
+void BM_Tick_Stride20(benchmark::State& st) { tick_loop(st, synthetic(20u).view(), true); }
+void BM_Tick_Stride1(benchmark::State& st) { tick_loop(st, synthetic(1u).view(), true); }
+void BM_Tick_Stride20_NoTdc(benchmark::State& st) { tick_loop(st, synthetic(20u).view(), false); }
+#ifdef REPETITA_BENCH_HAVE_PAPER_95
+void BM_Tick_Paper95(benchmark::State& st) { tick_loop(st, repetita::tables::paper_95, true); }
+#endif
 
 void BM_Init_Stride20(benchmark::State& state) {  // header + CRC + finiteness of 1000 steps
-  const auto table = testing::make_random_table(20000u, 20u, 1234u);
+  const GainTable table = synthetic(20u).view();
   for (auto _ : state) {
     Controller c;
-    benchmark::DoNotOptimize(c.init(table.view()));
+    benchmark::DoNotOptimize(c.init(table));
   }
 }
 
@@ -58,4 +70,7 @@ void BM_Init_Stride20(benchmark::State& state) {  // header + CRC + finiteness o
 BENCHMARK(BM_Tick_Stride20);
 BENCHMARK(BM_Tick_Stride1);
 BENCHMARK(BM_Tick_Stride20_NoTdc);
+#ifdef REPETITA_BENCH_HAVE_PAPER_95
+BENCHMARK(BM_Tick_Paper95);
+#endif
 BENCHMARK(BM_Init_Stride20)->Unit(benchmark::kMicrosecond);
