@@ -23,6 +23,7 @@ add_subdirectory(firmware)
 add_subdirectory(hal)
 
 if(CMAKE_CROSSCOMPILING)
+  enable_testing()  # QEMU runs the images under ctest (firmware/mcu)
   add_subdirectory(firmware/mcu)
 endif()
 

@@ -70,7 +70,7 @@ function(repetita_mcu_test name target)
     endif()
   else()
     set(cmd ${CMAKE_CROSSCOMPILING_EMULATOR} $<TARGET_FILE:${target}> ${arg_ARGS})
-    string(REPLACE ";" "\\;" cmd "${cmd}")
+    list(JOIN cmd "|" cmd)
     add_test(NAME ${name} COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${cmd}" -DEXPECT_STATUS=${arg_STATUS}
       "-DEXPECT_OUTPUT=${arg_OUTPUT}" -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/expect-run.cmake)
   endif()
@@ -87,24 +87,29 @@ repetita_mcu_image(mcu_probe apps/probe_main.cpp NO_SIZE_REPORT)
 repetita_mcu_test(mcu.exit_status mcu_probe ARGS -append "exit 42" STATUS 42 OUTPUT "probe: exit 42")
 repetita_mcu_test(mcu.exit_status_zero mcu_probe ARGS -append "exit 0" STATUS 0)
 repetita_mcu_test(mcu.assert mcu_probe ARGS -append "assert" STATUS 134
-  OUTPUT "ASSERTION FAILED: answer == 42 at [^\n]*probe_main.cpp:[0-9]+")
-repetita_mcu_test(mcu.fault mcu_probe ARGS -append "fault" STATUS 3 OUTPUT "FAULT: exception [0-9]+ pc=0x")
-repetita_mcu_test(mcu.stack_overflow mcu_probe ARGS -append "stack" STATUS 3 OUTPUT "FAULT: exception")
+  OUTPUT "ASSERTION FAILED: answer == 42 at [^ ]*probe_main.cpp:[0-9]+")
+repetita_mcu_test(mcu.fault mcu_probe ARGS -append "fault" STATUS 3
+  OUTPUT "FAULT: exception 3 sp=0x[0-9a-f]+ pc=0x[0-9a-f]+ .*bfar=0x30000000")
+repetita_mcu_test(mcu.stack_overflow mcu_probe ARGS -append "stack" STATUS 3 OUTPUT "FAULT: thread stack overflow")
 
-# --- The no-heap guard, proven: these images must NOT link ------------------------------
+# --- Link-time guards, proven: these images must NOT link -------------------------------
 # Each test builds one probe target in this build tree and passes only if the link fails
-# with the guard's message. RESOURCE_LOCK: one build at a time in the tree.
-foreach(probe malloc new snprintf)
-  repetita_mcu_image(mcu_heap_probe_${probe} apps/heap_probe_${probe}.cpp EXCLUDE_FROM_ALL NO_SIZE_REPORT)
-endforeach()
-foreach(probe malloc new snprintf)
-  if(probe STREQUAL "new")
-    set(expected "undefined reference to `__wrap__Znwj'")
-  else()
-    set(expected "undefined reference to `__wrap_(_?malloc(_r)?|_sbrk(_r)?)'")
-  endif()
-  add_test(NAME mcu.no_heap.${probe}
-    COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${CMAKE_COMMAND}\;--build\;${CMAKE_BINARY_DIR}\;--target\;mcu_heap_probe_${probe}"
+# with the guard's message: the no-heap guard (direct malloc, operator new, and newlib's
+# stdio, which allocates internally) and the region sizes of the linker script.
+# RESOURCE_LOCK: one build at a time in this tree.
+set(_repetita_mcu_must_fail
+  "no_heap.malloc|heap_probe_malloc|undefined reference to `__wrap_malloc'"
+  "no_heap.new|heap_probe_new|undefined reference to `__wrap__Znwj'"
+  "no_heap.stdio|heap_probe_snprintf|undefined reference to `__wrap__(malloc|realloc|free)_r'"
+  "overflow.flash|overflow_probe_flash|region `FLASH' overflowed"
+  "overflow.ram|overflow_probe_ram|region `RAM' overflowed")
+foreach(entry IN LISTS _repetita_mcu_must_fail)
+  string(REPLACE "|" ";" entry "${entry}")
+  list(POP_FRONT entry name probe)
+  list(JOIN entry "|" expected)  # the regex may itself contain '|'
+  repetita_mcu_image(mcu_${probe} apps/${probe}.cpp EXCLUDE_FROM_ALL NO_SIZE_REPORT)
+  add_test(NAME mcu.${name}
+    COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${CMAKE_COMMAND}|--build|${CMAKE_BINARY_DIR}|--target|mcu_${probe}"
             -DEXPECT_STATUS=1 "-DEXPECT_OUTPUT=${expected}" -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/expect-run.cmake)
-  set_tests_properties(mcu.no_heap.${probe} PROPERTIES LABELS mcu TIMEOUT 120 RESOURCE_LOCK repetita_mcu_build_tree)
+  set_tests_properties(mcu.${name} PROPERTIES LABELS mcu TIMEOUT 120 RESOURCE_LOCK repetita_mcu_build_tree)
 endforeach()

@@ -4,9 +4,13 @@
  * 0x10000000, which QEMU does not model. We use the 128 KiB the chip really has, so an
  * image that passes here fits the board.
  *
- * RAM layout, bottom up: stack, .data, .bss. The stack sits at the bottom so that an
- * overflow runs below 0x20000000 into unmapped memory and faults (HardFault, reported
- * over semihosting) instead of silently corrupting .data/.bss.
+ * RAM layout, bottom up: thread stack, .data, .bss, handler stack.
+ * - The thread stack (PSP; main() and everything it calls) sits at the bottom, so an
+ *   overflow runs below 0x20000000 into unmapped memory and faults instead of silently
+ *   corrupting .data/.bss.
+ * - Exceptions run on their own small stack (MSP) above .bss, so the fault handler can
+ *   still report that overflow (with one shared stack, stacking the exception frame
+ *   onto the overflowed stack faults again and the core locks up).
  */
 MEMORY
 {
@@ -14,8 +18,9 @@ MEMORY
   RAM   (rwx) : ORIGIN = 0x20000000, LENGTH = 128K
 }
 
-/* Stack reserved explicitly; override with -Wl,--defsym=__stack_size=... */
+/* Stacks reserved explicitly; override with -Wl,--defsym=__stack_size=... */
 __stack_size = DEFINED(__stack_size) ? __stack_size : 8K;
+__handler_stack_size = DEFINED(__handler_stack_size) ? __handler_stack_size : 2K;
 
 ENTRY(Reset_Handler)
 
@@ -96,6 +101,15 @@ SECTIONS
     __bss_end = .;
   } > RAM
 
+  .handler_stack (NOLOAD) :
+  {
+    . = ALIGN(8);
+    __handler_stack_bottom = .;
+    . = . + __handler_stack_size;
+    . = ALIGN(8);
+    __handler_stack_top = .;
+  } > RAM
+
   /* The region sizes, for tools/size-report (one source of truth: this file). */
   __flash_origin = ORIGIN(FLASH);
   __flash_length = LENGTH(FLASH);
@@ -109,7 +123,7 @@ SECTIONS
  * not fit; these say why in the project's words. */
 ASSERT(__stack_size >= 2K, "stack reservation below 2 KiB: too small for the controller")
 ASSERT(__stack_bottom == ORIGIN(RAM), "the stack must start at the bottom of RAM")
-ASSERT(__bss_end <= ORIGIN(RAM) + LENGTH(RAM), "RAM overflow: stack + .data + .bss exceed 128 KiB")
+ASSERT(__handler_stack_top <= ORIGIN(RAM) + LENGTH(RAM), "RAM overflow: stacks + .data + .bss exceed 128 KiB")
 
 /* No heap (second line of defence after the -Wl,--wrap guard of firmware/mcu): nothing
  * may define an allocator in the image. */

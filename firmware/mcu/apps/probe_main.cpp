@@ -34,8 +34,11 @@ int parse_int(const char* s) {
   return v;
 }
 
-// Not tail-recursive: each level keeps a live frame (the volatile array).
+// Not tail-recursive: each level keeps a live frame (the volatile array). The limit is
+// far beyond what 128 KiB hold; volatile so the compiler cannot prove anything about it.
+volatile std::uint32_t g_depth_limit = 0xFFFFFFFFu;
 __attribute__((noinline)) std::uint32_t recurse(std::uint32_t depth) {
+  if (depth >= g_depth_limit) return 0u;
   volatile std::uint32_t frame[16];
   for (auto& w : frame) w = depth;
   return frame[depth % 16] + recurse(depth + 1);

@@ -27,18 +27,30 @@ namespace sh = repetita::mcu::sh;
 
 void repetita_mcu_exit(int status) { sh::exit(status); }
 
-// Exception frame (ARMv7-M B1.5.6): r0-r3, r12, lr, pc, xpsr.
+// Exception frame (ARMv7-M B1.5.6): r0-r3, r12, lr, pc, xpsr. When the fault came from
+// stacking onto an overflowed thread stack, the frame pointer is outside RAM and the
+// frame is not read (that would fault again and lock the core up).
 void repetita_mcu_fault(const std::uint32_t* frame, std::uint32_t exc_return) {
   namespace reg = repetita::mcu::reg;
   std::uint32_t ipsr;
   __asm__ volatile("mrs %0, ipsr" : "=r"(ipsr));
+  const auto sp = static_cast<std::uint32_t>(reinterpret_cast<std::uintptr_t>(frame));
+  const auto ram_lo = static_cast<std::uint32_t>(reinterpret_cast<std::uintptr_t>(&__stack_bottom));
+  const auto thread_top = static_cast<std::uint32_t>(reinterpret_cast<std::uintptr_t>(&__stack_top));
   {
     Writer out;
-    out.str("FAULT: exception ").u32(ipsr & 0x1FFu);
-    out.str(" pc=0x").hex32(frame[6]).str(" lr=0x").hex32(frame[5]);
+    out.str("FAULT: exception ").u32(ipsr & 0x1FFu).str(" sp=0x").hex32(sp);
+    if (sp >= ram_lo && sp + 32u <= ram_lo + 128u * 1024u) {
+      out.str(" pc=0x").hex32(frame[6]).str(" lr=0x").hex32(frame[5]);
+    } else {
+      out.str(" (frame unreadable)");
+    }
     out.str(" exc_return=0x").hex32(exc_return);
     out.str(" cfsr=0x").hex32(reg::scb_cfsr()).str(" hfsr=0x").hex32(reg::scb_hfsr());
     out.str(" bfar=0x").hex32(reg::scb_bfar()).str(" mmfar=0x").hex32(reg::scb_mmfar()).nl();
+    if ((exc_return & 4u) != 0u && sp < ram_lo + 64u) {
+      out.str("FAULT: thread stack overflow (").u32(thread_top - ram_lo).str(" B reserved)").nl();
+    }
   }
   sh::exit(repetita::mcu::kExitFault);
 }

@@ -1,7 +1,9 @@
 /* Startup for the STM32F405 (Cortex-M4F): vector table and reset handler.
  *
  * Reset order: enable the FPU (before ANY float instruction: the compiler may use FP
- * registers even for plain copies under -mfloat-abi=hard), copy .data from flash, zero
+ * registers even for plain copies under -mfloat-abi=hard), move thread mode onto the
+ * process stack (PSP = the thread stack; MSP stays on the handler stack, see
+ * stm32f405.ld for why), copy .data from flash, zero
  * .bss, paint the stack for the high-water mark, run static constructors, call main(),
  * exit through semihosting with main's status. Written in C because C++ forbids calling
  * main(). */
@@ -10,6 +12,7 @@
 /* Linker script symbols (stm32f405.ld). */
 extern uint32_t __stack_bottom;
 extern uint32_t __stack_top;
+extern uint32_t __handler_stack_top;
 extern uint32_t __data_start;
 extern uint32_t __data_end;
 extern const uint32_t __data_load;
@@ -31,7 +34,7 @@ const uint32_t repetita_mcu_stack_paint = 0x5AC4C0DEu;
 
 void Reset_Handler(void) __attribute__((naked, noreturn));
 void repetita_mcu_reset_c(void) __attribute__((noreturn, used));
-void Default_Handler(void) __attribute__((naked, noreturn));
+void Default_Handler(void) __attribute__((naked));
 
 #define WEAK_ALIAS __attribute__((weak, alias("Default_Handler")))
 void NMI_Handler(void) WEAK_ALIAS;
@@ -58,7 +61,7 @@ struct vector_table {
 #define D10 D, D, D, D, D, D, D, D, D, D
 __attribute__((section(".isr_vector"), used))
 const struct vector_table repetita_mcu_vectors = {
-  &__stack_top,
+  &__handler_stack_top, /* MSP: exceptions; Reset_Handler moves the thread to PSP */
   {
     Reset_Handler, NMI_Handler, HardFault_Handler, MemManage_Handler, BusFault_Handler,
     UsageFault_Handler, 0, 0, 0, 0, SVC_Handler, DebugMon_Handler, 0, PendSV_Handler,
@@ -78,6 +81,12 @@ void Reset_Handler(void) {
       "orr r1, r1, #(0xF << 20)\n\t"
       "str r1, [r0]\n\t"
       "dsb\n\t"
+      "isb\n\t"
+      /* PSP = top of the thread stack; CONTROL.SPSEL = 1 (thread mode uses PSP). */
+      "ldr r0, =__stack_top\n\t"
+      "msr psp, r0\n\t"
+      "movs r0, #2\n\t"
+      "msr control, r0\n\t"
       "isb\n\t"
       "b repetita_mcu_reset_c\n\t"
       ".ltorg");
