@@ -4,3 +4,4 @@
 # The interfaces only (header-only; no OS header): encoder, motor, tick source, CAN I/O.
 add_library(repetita_hal_interfaces INTERFACE)
 target_include_directories(repetita_hal_interfaces INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+add_subdirectory(can)

@@ -1,1 +1,45 @@
-# tests for can
+# CAN codec, DBC and SocketCAN transport tests.
+# repetita-dbcgen lives in tools/dbc; it is built from here so the tools/ list stays
+# untouched by the CAN work.
+add_subdirectory(${PROJECT_SOURCE_DIR}/tools/dbc ${CMAKE_BINARY_DIR}/tools/dbc)
+
+add_executable(test_can_codec test_codec.cpp)
+target_link_libraries(test_can_codec PRIVATE repetita_can_codec repetita_catch_main)
+repetita_warnings(test_can_codec)
+catch_discover_tests(test_can_codec TEST_PREFIX "can.codec." PROPERTIES LABELS "unit;can")
+
+# The committed DBC must be exactly what the signal table generates.
+add_test(NAME can.dbc_matches_table
+         COMMAND repetita-dbcgen --check ${PROJECT_SOURCE_DIR}/docs/repetita.dbc)
+set_tests_properties(can.dbc_matches_table PROPERTIES LABELS "unit;can")
+
+# An independent DBC reader (Debian's python3-canmatrix) decodes the codec's bytes to the
+# codec's values and encodes the values back to the same bytes.
+add_executable(can_vectors can_vectors.cpp)
+target_link_libraries(can_vectors PRIVATE repetita_can_codec)
+repetita_warnings(can_vectors)
+add_test(NAME can.dbc_canmatrix
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/dbc_canmatrix.py
+                 ${PROJECT_SOURCE_DIR}/docs/repetita.dbc $<TARGET_FILE:can_vectors>)
+set_tests_properties(can.dbc_canmatrix PROPERTIES LABELS "unit;can")
+
+# tools/with-vcan: the command's exit status comes back, with vcan0 up.
+set(WITH_VCAN ${PROJECT_SOURCE_DIR}/tools/with-vcan)
+add_test(NAME can.with_vcan_status
+         COMMAND sh -c "\"$0\" --timeout 120 sh -c 'ip link show vcan0 && ip link show vcan1 && exit 7'; s=$?; echo with-vcan exit status $s; test $s -eq 7"
+                 ${WITH_VCAN})
+set_tests_properties(can.with_vcan_status PROPERTIES LABELS "hil;can" TIMEOUT 150
+                     PASS_REGULAR_EXPRESSION "vcan1:.*with-vcan exit status 7")
+# --timeout kills the whole instance and reports 124.
+add_test(NAME can.with_vcan_timeout
+         COMMAND sh -c "\"$0\" --timeout 12 sleep 100; s=$?; echo with-vcan exit status $s; test $s -eq 124"
+                 ${WITH_VCAN})
+set_tests_properties(can.with_vcan_timeout PROPERTIES LABELS "hil;can" TIMEOUT 60
+                     PASS_REGULAR_EXPRESSION "with-vcan exit status 124")
+
+# SocketCAN transport over a real vcan0, through tools/with-vcan (UML here).
+add_executable(test_can_transport test_transport.cpp)
+target_link_libraries(test_can_transport PRIVATE repetita_socketcan repetita_catch_main)
+repetita_warnings(test_can_transport)
+add_test(NAME can.transport COMMAND ${WITH_VCAN} --timeout 240 $<TARGET_FILE:test_can_transport> --use-colour no)
+set_tests_properties(can.transport PROPERTIES LABELS "hil;can" TIMEOUT 270)

@@ -1,0 +1,101 @@
+// SocketCAN transport (Linux only): one raw CAN socket bound to one interface.
+//
+// Implements the HAL's CanIo calls (repetita/hal/can_io.hpp):
+//     hal::Status send(const CanFrame&)                       -- never blocks
+//     hal::Status receive(CanFrame&, std::uint64_t deadline_ns) -- waits until a
+//                                       CLOCK_MONOTONIC deadline (ppoll)
+// Data frames only reach the caller. Error frames (CAN_RAW_ERR_FILTER: all classes)
+// are counted and skipped, as are RTR and 29-bit frames, which the protocol never
+// uses; kernel receive-queue drops are read from SO_RXQ_OVFL; receive times from
+// SO_TIMESTAMP. Opening a missing, down or non-CAN interface fails with a message
+// naming it.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "repetita/hal/can_frame.hpp"
+#include "repetita/hal/status.hpp"
+
+namespace repetita::can {
+
+// Current CLOCK_MONOTONIC time in ns (the clock receive() deadlines are on).
+std::uint64_t monotonic_now_ns() noexcept;
+
+struct SocketCanOptions {
+  // Standard ids to receive (exact match, kernel CAN_RAW_FILTER). Empty = every id.
+  std::vector<std::uint32_t> receive_ids;
+  // Receive (and count) error frames of every class. vcan never makes any; tests
+  // inject them.
+  bool error_frames = true;
+};
+
+struct SocketCanStats {
+  std::uint64_t tx_frames = 0;        // written to the socket
+  std::uint64_t tx_failed = 0;        // refused by the kernel (queue full, bus off, ...)
+  std::uint64_t rx_frames = 0;        // data frames returned to the caller
+  std::uint64_t rx_error_frames = 0;  // CAN_ERR_FLAG frames seen (counted, not returned)
+  std::uint32_t last_error_class = 0; // can_id & CAN_ERR_MASK of the last error frame
+  std::uint64_t rx_ignored = 0;       // RTR or 29-bit frames (not part of the protocol)
+  std::uint64_t rx_dropped = 0;       // kernel queue overflows (SO_RXQ_OVFL, cumulative;
+                                      // the kernel reports them with the next frame)
+};
+
+// Per-frame receive details.
+struct RxInfo {
+  std::uint64_t kernel_time_ns = 0;   // SO_TIMESTAMP (CLOCK_REALTIME), 0 if absent
+  std::uint64_t monotonic_ns = 0;     // CLOCK_MONOTONIC when receive() returned it
+};
+
+class SocketCanError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class SocketCan {
+ public:
+  // Opens `iface` (e.g. "vcan0"); throws SocketCanError whose text names the
+  // interface and what to do ("CAN interface 'vcan9' does not exist ...").
+  explicit SocketCan(const std::string& iface, const SocketCanOptions& options = {});
+  // Same without exceptions: the socket, or nullopt and `error` set.
+  static std::optional<SocketCan> open(const std::string& iface, const SocketCanOptions& options,
+                                       std::string& error);
+
+  SocketCan(SocketCan&& other) noexcept;
+  SocketCan& operator=(SocketCan&& other) noexcept;
+  SocketCan(const SocketCan&) = delete;
+  SocketCan& operator=(const SocketCan&) = delete;
+  ~SocketCan();
+
+  // Queues one frame (id <= 0x7FF, len <= 8). kError when the kernel refuses it (see
+  // last_error()); never blocks.
+  hal::Status send(const hal::CanFrame& frame) noexcept;
+  // Waits until a data frame arrives or the monotonic deadline passes (kTimeout). A
+  // deadline in the past polls once. kError only when the socket fails.
+  hal::Status receive(hal::CanFrame& out, std::uint64_t deadline_ns) noexcept;
+  hal::Status receive(hal::CanFrame& out, std::uint64_t deadline_ns, RxInfo& info) noexcept;
+
+  const SocketCanStats& stats() const noexcept { return stats_; }
+  const std::string& interface_name() const noexcept { return iface_; }
+  // Text of the last kError ("vcan0: write: No buffer space available").
+  const std::string& last_error() const noexcept { return last_error_; }
+  int fd() const noexcept { return fd_; }
+
+ private:
+  SocketCan() = default;
+  bool init(const std::string& iface, const SocketCanOptions& options, std::string& error);
+
+  int fd_ = -1;
+  std::string iface_;
+  std::string last_error_;
+  SocketCanStats stats_;
+};
+
+// One line of candump's log format (`candump -L`), which canplayer replays:
+// "(1700000000.123456) vcan0 181#0011223344556677". time_ns is CLOCK_REALTIME.
+std::string candump_line(std::uint64_t time_ns, const std::string& iface, const hal::CanFrame& f);
+
+}  // namespace repetita::can

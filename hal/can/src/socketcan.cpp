@@ -1,0 +1,249 @@
+// SocketCAN transport: see socketcan.hpp. Follows candump.c's use of the raw socket.
+#include "repetita/can/socketcan.hpp"
+
+#include <fcntl.h>
+#include <linux/can.h>
+#include <linux/can/raw.h>
+#include <net/if.h>
+#include <poll.h>
+#include <sys/ioctl.h>
+#include <sys/socket.h>
+#include <sys/time.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cinttypes>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <utility>
+
+namespace repetita::can {
+
+std::uint64_t monotonic_now_ns() noexcept {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::uint64_t>(ts.tv_sec) * 1000000000u + static_cast<std::uint64_t>(ts.tv_nsec);
+}
+
+namespace {
+std::string errno_text(const char* what) { return std::string(what) + ": " + std::strerror(errno); }
+}  // namespace
+
+bool SocketCan::init(const std::string& iface, const SocketCanOptions& options, std::string& error) {
+  iface_ = iface;
+  const std::string who = "CAN interface '" + iface + "'";
+  if (iface.empty() || iface.size() >= IFNAMSIZ) {
+    error = who + ": expected a name of 1.." + std::to_string(IFNAMSIZ - 1) + " characters";
+    return false;
+  }
+  fd_ = ::socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
+  if (fd_ < 0) {
+    error = who + ": cannot open a CAN socket (" + errno_text("socket(PF_CAN)") +
+            "); this kernel may lack SocketCAN: run under tools/with-vcan";
+    return false;
+  }
+  const unsigned index = if_nametoindex(iface.c_str());
+  if (index == 0) {
+    error = who + " does not exist (create it: ip link add dev " + iface +
+            " type vcan && ip link set up " + iface + ", or run under tools/with-vcan)";
+    return false;
+  }
+  ifreq ifr{};
+  std::memcpy(ifr.ifr_name, iface.c_str(), iface.size() + 1);
+  if (ioctl(fd_, SIOCGIFFLAGS, &ifr) < 0) {
+    error = who + ": " + errno_text("SIOCGIFFLAGS");
+    return false;
+  }
+  if ((ifr.ifr_flags & IFF_UP) == 0) {
+    error = who + " is down (ip link set up " + iface + ")";
+    return false;
+  }
+
+  if (!options.receive_ids.empty()) {
+    std::vector<can_filter> filters;
+    filters.reserve(options.receive_ids.size());
+    for (std::uint32_t id : options.receive_ids) {
+      if (id > CAN_SFF_MASK) {
+        error = who + ": receive filter id 0x" + std::to_string(id) + " is not an 11-bit id";
+        return false;
+      }
+      // Exact standard data frames: the EFF and RTR bits are part of the compare.
+      filters.push_back(can_filter{id, CAN_SFF_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG});
+    }
+    if (setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_FILTER, filters.data(),
+                   static_cast<socklen_t>(filters.size() * sizeof(can_filter))) < 0) {
+      error = who + ": " + errno_text("setsockopt(CAN_RAW_FILTER)");
+      return false;
+    }
+  }
+  if (options.error_frames) {
+    const can_err_mask_t mask = CAN_ERR_MASK;
+    if (setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &mask, sizeof mask) < 0) {
+      error = who + ": " + errno_text("setsockopt(CAN_RAW_ERR_FILTER)");
+      return false;
+    }
+  }
+  const int on = 1;
+  if (setsockopt(fd_, SOL_SOCKET, SO_RXQ_OVFL, &on, sizeof on) < 0 ||
+      setsockopt(fd_, SOL_SOCKET, SO_TIMESTAMP, &on, sizeof on) < 0) {
+    error = who + ": " + errno_text("setsockopt(SO_RXQ_OVFL/SO_TIMESTAMP)");
+    return false;
+  }
+
+  sockaddr_can addr{};
+  addr.can_family = AF_CAN;
+  addr.can_ifindex = static_cast<int>(index);
+  if (bind(fd_, reinterpret_cast<sockaddr*>(&addr), sizeof addr) < 0) {
+    error = who + (errno == ENODEV ? " is not a CAN interface" : ": " + errno_text("bind"));
+    return false;
+  }
+  return true;
+}
+
+SocketCan::SocketCan(const std::string& iface, const SocketCanOptions& options) {
+  std::string error;
+  if (!init(iface, options, error)) {
+    if (fd_ >= 0) ::close(fd_);
+    fd_ = -1;
+    throw SocketCanError(error);
+  }
+}
+
+std::optional<SocketCan> SocketCan::open(const std::string& iface, const SocketCanOptions& options,
+                                         std::string& error) {
+  SocketCan s;
+  if (!s.init(iface, options, error)) return std::nullopt;
+  return std::optional<SocketCan>(std::move(s));
+}
+
+SocketCan::SocketCan(SocketCan&& other) noexcept
+    : fd_(std::exchange(other.fd_, -1)),
+      iface_(std::move(other.iface_)),
+      last_error_(std::move(other.last_error_)),
+      stats_(other.stats_) {}
+
+SocketCan& SocketCan::operator=(SocketCan&& other) noexcept {
+  if (this != &other) {
+    if (fd_ >= 0) ::close(fd_);
+    fd_ = std::exchange(other.fd_, -1);
+    iface_ = std::move(other.iface_);
+    last_error_ = std::move(other.last_error_);
+    stats_ = other.stats_;
+  }
+  return *this;
+}
+
+SocketCan::~SocketCan() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+hal::Status SocketCan::send(const hal::CanFrame& frame) noexcept {
+  if (frame.id > CAN_SFF_MASK || frame.len > CAN_MAX_DLEN) {
+    ++stats_.tx_failed;
+    last_error_ = iface_ + ": send: frame id must be <= 0x7FF and len <= 8";
+    return hal::Status::kError;
+  }
+  can_frame cf{};
+  cf.can_id = frame.id;
+  cf.len = frame.len;
+  std::memcpy(cf.data, frame.data, frame.len);
+  const ssize_t n = ::write(fd_, &cf, sizeof cf);
+  if (n != static_cast<ssize_t>(sizeof cf)) {
+    ++stats_.tx_failed;
+    last_error_ = iface_ + ": " + errno_text("write");
+    return hal::Status::kError;
+  }
+  ++stats_.tx_frames;
+  return hal::Status::kOk;
+}
+
+hal::Status SocketCan::receive(hal::CanFrame& out, std::uint64_t deadline_ns) noexcept {
+  RxInfo info;
+  return receive(out, deadline_ns, info);
+}
+
+hal::Status SocketCan::receive(hal::CanFrame& out, std::uint64_t deadline_ns, RxInfo& info) noexcept {
+  for (;;) {
+    can_frame cf{};
+    iovec iov{&cf, sizeof cf};
+    alignas(cmsghdr) char control[CMSG_SPACE(sizeof(timeval)) + CMSG_SPACE(sizeof(std::uint32_t))];
+    msghdr msg{};
+    msg.msg_iov = &iov;
+    msg.msg_iovlen = 1;
+    msg.msg_control = control;
+    msg.msg_controllen = sizeof control;
+    const ssize_t n = ::recvmsg(fd_, &msg, MSG_DONTWAIT);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      if (errno != EAGAIN && errno != EWOULDBLOCK) {
+        last_error_ = iface_ + ": " + errno_text("recvmsg");
+        return hal::Status::kError;
+      }
+      // Nothing queued: wait for readability until the deadline.
+      const std::uint64_t now = monotonic_now_ns();
+      if (now >= deadline_ns) return hal::Status::kTimeout;
+      const std::uint64_t left = deadline_ns - now;
+      timespec ts{static_cast<time_t>(left / 1000000000u), static_cast<long>(left % 1000000000u)};
+      pollfd p{fd_, POLLIN, 0};
+      const int r = ::ppoll(&p, 1, &ts, nullptr);
+      if (r < 0 && errno != EINTR) {
+        last_error_ = iface_ + ": " + errno_text("ppoll");
+        return hal::Status::kError;
+      }
+      if (r > 0 && (p.revents & (POLLERR | POLLHUP | POLLNVAL)) && !(p.revents & POLLIN)) {
+        last_error_ = iface_ + ": the socket failed (interface removed or down?)";
+        return hal::Status::kError;
+      }
+      continue;
+    }
+    if (static_cast<std::size_t>(n) < sizeof cf) continue;  // not a classic CAN frame
+    info.kernel_time_ns = 0;
+    for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
+      if (c->cmsg_level != SOL_SOCKET) continue;
+      if (c->cmsg_type == SO_TIMESTAMP) {
+        timeval tv{};
+        std::memcpy(&tv, CMSG_DATA(c), sizeof tv);
+        info.kernel_time_ns = static_cast<std::uint64_t>(tv.tv_sec) * 1000000000u +
+                              static_cast<std::uint64_t>(tv.tv_usec) * 1000u;
+      } else if (c->cmsg_type == SO_RXQ_OVFL) {
+        std::uint32_t dropped = 0;
+        std::memcpy(&dropped, CMSG_DATA(c), sizeof dropped);
+        stats_.rx_dropped = dropped;
+      }
+    }
+    if (cf.can_id & CAN_ERR_FLAG) {
+      ++stats_.rx_error_frames;
+      stats_.last_error_class = cf.can_id & CAN_ERR_MASK;
+      continue;
+    }
+    if (cf.can_id & (CAN_EFF_FLAG | CAN_RTR_FLAG)) {
+      ++stats_.rx_ignored;
+      continue;
+    }
+    out.id = cf.can_id & CAN_SFF_MASK;
+    out.len = cf.len > CAN_MAX_DLEN ? std::uint8_t{CAN_MAX_DLEN} : cf.len;
+    std::memset(out.data, 0, sizeof out.data);
+    std::memcpy(out.data, cf.data, out.len);
+    info.monotonic_ns = monotonic_now_ns();
+    ++stats_.rx_frames;
+    return hal::Status::kOk;
+  }
+}
+
+std::string candump_line(std::uint64_t time_ns, const std::string& iface, const hal::CanFrame& f) {
+  char head[64];
+  std::snprintf(head, sizeof head, "(%" PRIu64 ".%06" PRIu64 ") ", time_ns / 1000000000u,
+                (time_ns % 1000000000u) / 1000u);
+  char id[8];
+  std::snprintf(id, sizeof id, "%03X#", static_cast<unsigned>(f.id & 0x7FFu));
+  std::string line = head + iface + " " + id;
+  static const char* hex = "0123456789ABCDEF";
+  for (unsigned i = 0; i < f.len && i < 8u; ++i) {
+    line += hex[f.data[i] >> 4];
+    line += hex[f.data[i] & 0xF];
+  }
+  return line;
+}
+
+}  // namespace repetita::can

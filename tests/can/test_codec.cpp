@@ -1,0 +1,242 @@
+// Exact-byte tests of the CAN codec (hal/can). Expected bytes are worked out by hand
+// from docs/protocol.md, not from the codec.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <vector>
+
+#include "repetita/can/protocol.hpp"
+
+using namespace repetita::can;
+
+namespace {
+std::vector<int> bytes(const CanFrame& f) {
+  return std::vector<int>(f.data, f.data + f.len);
+}
+CanFrame frame(std::uint32_t id, std::vector<std::uint8_t> d) {
+  CanFrame f{};
+  f.id = id;
+  f.len = static_cast<std::uint8_t>(d.size());
+  std::memcpy(f.data, d.data(), d.size());
+  return f;
+}
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+}  // namespace
+
+TEST_CASE("SYNC: 1 byte counter 1..240 on 0x080", "[can][codec]") {
+  CanFrame f{};
+  REQUIRE(encode(Sync{17}, f));
+  CHECK(f.id == 0x080);
+  CHECK(bytes(f) == std::vector<int>{0x11});
+  CHECK(encode(Sync{0}, f).status == CodecStatus::kOutOfRange);
+  CHECK(encode(Sync{241}, f).status == CodecStatus::kOutOfRange);
+
+  Sync s{99};
+  CHECK(decode(frame(0x080, {0xF0}), s));
+  CHECK(s.counter == 240);
+  CHECK(decode(frame(0x080, {0x00}), s).status == CodecStatus::kOutOfRange);
+  CHECK(decode(frame(0x080, {0xF1}), s).status == CodecStatus::kOutOfRange);
+  CHECK(decode(frame(0x080, {0x01, 0x00}), s).status == CodecStatus::kWrongLength);
+  CHECK(decode(frame(0x080, {}), s).status == CodecStatus::kWrongLength);
+  CHECK(s.counter == 240);  // untouched by the failed decodes
+}
+
+TEST_CASE("SYNC counter arithmetic detects repeated and lost ticks", "[can][codec]") {
+  CHECK(next_sync_counter(1) == 2);
+  CHECK(next_sync_counter(239) == 240);
+  CHECK(next_sync_counter(240) == 1);
+  CHECK(sync_counter_steps(5, 5) == 0);    // repeated
+  CHECK(sync_counter_steps(5, 6) == 1);    // in order
+  CHECK(sync_counter_steps(5, 8) == 3);    // two lost
+  CHECK(sync_counter_steps(240, 1) == 1);  // wrap
+  CHECK(sync_counter_steps(239, 2) == 3);
+  CHECK(sync_counter_steps(6, 5) == 239);  // reordered: looks like 238 lost
+}
+
+TEST_CASE("Feedback TPDO1: int32 counts, int20 velocity, status, counter", "[can][codec]") {
+  CanFrame f{};
+  // 1 rad = 2^28 / (2 pi) = 42722829.8 -> 42722830 = 0x028BE60E.
+  // -0.5 rad/s = -65536 steps of 2^-17 -> 20-bit 0xF0000; status 5 in bits 52..55.
+  REQUIRE(encode(1, DriveFeedback{1.0, -0.5, 0x5, 17}, f));
+  CHECK(f.id == 0x181);
+  CHECK(f.len == 8);
+  CHECK(bytes(f) == std::vector<int>{0x0E, 0xE6, 0x8B, 0x02, 0x00, 0x00, 0x5F, 0x11});
+
+  // -2.5 rad -> -106807074 = 0xF9A240DE; 0.3 rad/s -> 39321.6 -> 39322 = 0x0999A.
+  REQUIRE(encode(3, DriveFeedback{-2.5, 0.3, 0, 240}, f));
+  CHECK(f.id == 0x183);
+  CHECK(bytes(f) == std::vector<int>{0xDE, 0x40, 0xA2, 0xF9, 0x9A, 0x99, 0x00, 0xF0});
+
+  std::uint8_t node = 0;
+  DriveFeedback d{};
+  REQUIRE(decode(f, node, d));
+  CHECK(node == 3);
+  CHECK(d.position_rad == -106807074.0 * kPositionRadPerCount);
+  CHECK(std::abs(d.position_rad + 2.5) <= 0.5 * kPositionRadPerCount);
+  CHECK(d.velocity_rad_s == 39322.0 / 131072.0);
+  CHECK(d.status == 0);
+  CHECK(d.sync_counter == 240);
+
+  // Sign extension of the 20-bit velocity: raw 0xFFFFF = -1 step.
+  REQUIRE(decode(frame(0x182, {0, 0, 0, 0, 0xFF, 0xFF, 0x2F, 0x01}), node, d));
+  CHECK(node == 2);
+  CHECK(d.velocity_rad_s == -kVelocityRadPerSPerStep);
+  CHECK(d.status == 2);
+  CHECK(d.position_rad == 0.0);
+}
+
+TEST_CASE("Feedback: ranges, NaN, unknown nodes, wrong length", "[can][codec]") {
+  CanFrame f{};
+  CHECK(encode(1, DriveFeedback{0, 4.0, 0, 1}, f).status == CodecStatus::kOutOfRange);
+  CHECK(encode(1, DriveFeedback{0, -4.0, 0, 1}, f));  // -2^19 steps is representable
+  CHECK(encode(1, DriveFeedback{51.0, 0, 0, 1}, f).status == CodecStatus::kOutOfRange);
+  CHECK(encode(1, DriveFeedback{-51.0, 0, 0, 1}, f).status == CodecStatus::kOutOfRange);
+  const auto nan_pos = encode(1, DriveFeedback{kNaN, 0, 0, 1}, f);
+  CHECK(nan_pos.status == CodecStatus::kNotFinite);
+  CHECK(std::string(nan_pos.signal) == "Position");
+  CHECK(encode(1, DriveFeedback{0, kInf, 0, 1}, f).status == CodecStatus::kNotFinite);
+  CHECK(encode(1, DriveFeedback{0, 0, 16, 1}, f).status == CodecStatus::kOutOfRange);
+  CHECK(encode(1, DriveFeedback{0, 0, 0, 0}, f).status == CodecStatus::kOutOfRange);
+  CHECK(encode(4, DriveFeedback{0, 0, 0, 1}, f).status == CodecStatus::kUnknownId);
+  CHECK(encode(kControllerNode, DriveFeedback{0, 0, 0, 1}, f).status == CodecStatus::kUnknownId);
+
+  std::uint8_t node = 0;
+  DriveFeedback d{};
+  CHECK(decode(frame(0x181, {0, 0, 0, 0, 0, 0, 0}), node, d).status == CodecStatus::kWrongLength);
+  CHECK(decode(frame(0x184, {0, 0, 0, 0, 0, 0, 0, 1}), node, d).status == CodecStatus::kUnknownId);
+  CHECK(decode(frame(0x201, {0, 0, 1}), node, d).status == CodecStatus::kWrongKind);
+  // Counter 0 on the bus is invalid.
+  CHECK(decode(frame(0x181, {0, 0, 0, 0, 0, 0, 0, 0}), node, d).status == CodecStatus::kOutOfRange);
+}
+
+TEST_CASE("Voltage command RPDO1: int16 at 2 mV + counter", "[can][codec]") {
+  CanFrame f{};
+  // 12.346 V / 2 mV = 6173 = 0x181D.
+  REQUIRE(encode(2, VoltageCommand{12.346, 200}, f));
+  CHECK(f.id == 0x202);
+  CHECK(bytes(f) == std::vector<int>{0x1D, 0x18, 0xC8});
+  // -40 V = -20000 = 0xB1E0.
+  REQUIRE(encode(1, VoltageCommand{-40.0, 1}, f));
+  CHECK(bytes(f) == std::vector<int>{0xE0, 0xB1, 0x01});
+  CHECK(encode(1, VoltageCommand{65.534, 1}, f));
+  CHECK(encode(1, VoltageCommand{65.536, 1}, f).status == CodecStatus::kOutOfRange);
+  CHECK(encode(1, VoltageCommand{-65.536, 1}, f));
+  CHECK(encode(1, VoltageCommand{kNaN, 1}, f).status == CodecStatus::kNotFinite);
+
+  std::uint8_t node = 0;
+  VoltageCommand c{};
+  REQUIRE(decode(frame(0x203, {0xE0, 0xB1, 0x07}), node, c));
+  CHECK(node == 3);
+  CHECK(c.voltage_v == -40.0);
+  CHECK(c.sync_counter == 7);
+  CHECK(decode(frame(0x203, {0xE0, 0xB1, 0x07, 0x00}), node, c).status == CodecStatus::kWrongLength);
+  CHECK(decode(frame(0x204, {0xE0, 0xB1, 0x07}), node, c).status == CodecStatus::kUnknownId);
+}
+
+TEST_CASE("Heartbeat, EMCY and NMT frames", "[can][codec]") {
+  CanFrame f{};
+  REQUIRE(encode(kControllerNode, Heartbeat{NmtState::kOperational}, f));
+  CHECK(f.id == 0x710);
+  CHECK(bytes(f) == std::vector<int>{0x05});
+  REQUIRE(encode(1, Heartbeat{NmtState::kPreOperational}, f));
+  CHECK(f.id == 0x701);
+  CHECK(bytes(f) == std::vector<int>{0x7F});
+  CHECK(encode(1, Heartbeat{static_cast<NmtState>(3)}, f).status == CodecStatus::kOutOfRange);
+  std::uint8_t node = 0;
+  Heartbeat h{};
+  CHECK(decode(frame(0x702, {0x03}), node, h).status == CodecStatus::kOutOfRange);
+  REQUIRE(decode(frame(0x702, {0x04}), node, h));
+  CHECK(h.state == NmtState::kStopped);
+
+  REQUIRE(encode(2, Emcy{kEmcyRpdoTimeout, kErrRegGeneric | kErrRegCommunication, 7, 9, 0x123456}, f));
+  CHECK(f.id == 0x082);
+  CHECK(bytes(f) == std::vector<int>{0x50, 0x82, 0x11, 0x07, 0x09, 0x56, 0x34, 0x12});
+  Emcy e{};
+  REQUIRE(decode(f, node, e));
+  CHECK(node == 2);
+  CHECK(e.error_code == 0x8250);
+  CHECK(e.vendor_detail == 0x123456);
+  CHECK(encode(kControllerNode, Emcy{kEmcySoftware, kErrRegGeneric, 1, 0, 0}, f));
+  CHECK(f.id == 0x090);
+  CHECK(encode(2, Emcy{0, 0, 0, 0, 0x1000000}, f).status == CodecStatus::kOutOfRange);
+
+  REQUIRE(encode(NmtCommand{NmtCommandSpecifier::kStart, 0}, f));
+  CHECK(f.id == 0x000);
+  CHECK(bytes(f) == std::vector<int>{0x01, 0x00});
+  NmtCommand n{};
+  REQUIRE(decode(frame(0x000, {0x81, 0x02}), n));
+  CHECK(n.command == NmtCommandSpecifier::kResetNode);
+  CHECK(n.node == 2);
+  CHECK(decode(frame(0x000, {0x03, 0x02}), n).status == CodecStatus::kOutOfRange);
+}
+
+TEST_CASE("classify and the generic decoder", "[can][codec]") {
+  MessageKind k{};
+  std::uint8_t node = 0;
+  CHECK(classify(0x181, k, node));
+  CHECK((k == MessageKind::kFeedback && node == 1));
+  CHECK(classify(0x090, k, node));
+  CHECK((k == MessageKind::kEmcy && node == kControllerNode));
+  CHECK_FALSE(classify(0x190, k, node));  // the controller sends no feedback
+  CHECK_FALSE(classify(0x184, k, node));
+  CHECK_FALSE(classify(0x180, k, node));
+  CHECK_FALSE(classify(0x7FF, k, node));
+  CHECK_FALSE(classify(0x800, k, node));
+  CHECK_FALSE(classify(0x301, k, node));  // RPDO2 is not used
+
+  Message m{};
+  REQUIRE(decode(frame(0x202, {0x1D, 0x18, 0xC8}), m));
+  CHECK(m.kind == MessageKind::kCommand);
+  CHECK(m.node == 2);
+  CHECK(m.command.voltage_v == Approx(12.346).margin(1e-12));
+  REQUIRE(decode(frame(0x080, {0x05}), m));
+  CHECK(m.kind == MessageKind::kSync);
+  CHECK(m.sync.counter == 5);
+  CHECK(decode(frame(0x123, {0x05}), m).status == CodecStatus::kUnknownId);
+  CHECK(m.kind == MessageKind::kSync);  // untouched
+}
+
+TEST_CASE("quantise gives what a receiver decodes, within half a step", "[can][codec]") {
+  for (double q : {-3.0, -1e-7, 0.0, 0.123456789, 2.0}) {
+    DriveFeedback d{q, q / 2, 0, 1};
+    REQUIRE(quantise(d));
+    CHECK(std::abs(d.position_rad - q) <= 0.5 * kPositionRadPerCount);
+    CHECK(std::abs(d.velocity_rad_s - q / 2) <= 0.5 * kVelocityRadPerSPerStep);
+    DriveFeedback again = d;
+    REQUIRE(quantise(again));
+    CHECK(again.position_rad == d.position_rad);  // idempotent
+  }
+  VoltageCommand c{39.9991, 3};
+  REQUIRE(quantise(c));
+  CHECK(c.voltage_v == Approx(39.999 + 0.001 - 0.001).margin(0.0011));
+  CHECK(std::abs(c.voltage_v - 39.9991) <= 0.001 + 1e-12);
+}
+
+TEST_CASE("signal table: fields fit their frames and do not overlap", "[can][codec]") {
+  for (const MessageLayout& l : kLayouts) {
+    INFO(l.name);
+    std::uint64_t used = 0;
+    for (std::uint8_t i = 0; i < l.signal_count; ++i) {
+      const Signal& s = l.signals[i];
+      INFO(s.name);
+      CHECK(s.start_bit + s.length <= 8 * l.length);
+      const std::uint64_t m = signal_mask(s.length) << s.start_bit;
+      CHECK((used & m) == 0);
+      used |= m;
+      // The declared range must be representable in the field.
+      const std::int64_t lo = s.type == ValueType::kSigned ? -(std::int64_t{1} << (s.length - 1)) : 0;
+      const std::int64_t hi = s.type == ValueType::kSigned ? (std::int64_t{1} << (s.length - 1)) - 1
+                                                           : static_cast<std::int64_t>(signal_mask(s.length));
+      CHECK(raw_min(s) >= lo);
+      CHECK(raw_max(s) <= hi);
+      CHECK(raw_min(s) <= raw_max(s));
+    }
+    CHECK(static_cast<int>(layout(l.kind).kind) == static_cast<int>(l.kind));
+  }
+  // Resolution targets of docs/protocol.md.
+  CHECK(kPositionRadPerCount < 2.5e-8);
+  CHECK(40.0 / kVoltagePerStep < 32767.0);
+}

@@ -1,0 +1,215 @@
+// SocketCAN transport over a real vcan0/vcan1. Run through tools/with-vcan (ctest
+// test can.transport): needs the vcan interfaces that script brings up.
+#include <catch2/catch.hpp>
+
+#include <linux/can.h>
+#include <linux/can/error.h>
+#include <net/if.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <cstring>
+#include <string>
+
+#include "repetita/can/socketcan.hpp"
+#include "repetita/hal/can_io.hpp"
+
+using repetita::can::monotonic_now_ns;
+using repetita::can::SocketCan;
+using repetita::can::SocketCanError;
+using repetita::can::SocketCanOptions;
+using repetita::hal::CanFrame;
+using repetita::hal::Status;
+
+static_assert(repetita::hal::is_can_io<SocketCan>::value, "SocketCan implements the HAL's CanIo");
+
+namespace {
+constexpr std::uint64_t kMs = 1000000;
+
+CanFrame make(std::uint32_t id, std::uint8_t len, std::uint8_t fill) {
+  CanFrame f{};
+  f.id = id;
+  f.len = len;
+  for (std::uint8_t i = 0; i < len; ++i) f.data[i] = static_cast<std::uint8_t>(fill + i);
+  return f;
+}
+
+// A raw frame written past the transport (error frames, RTR, extended ids).
+void write_raw(const SocketCan& via, canid_t id, std::uint8_t len) {
+  can_frame cf{};
+  cf.can_id = id;
+  cf.len = len;
+  for (std::uint8_t i = 0; i < len; ++i) cf.data[i] = i;
+  REQUIRE(::write(via.fd(), &cf, sizeof cf) == static_cast<ssize_t>(sizeof cf));
+}
+}  // namespace
+
+TEST_CASE("two sockets on vcan0 exchange frames, with timestamps", "[can][transport][hil]") {
+  SocketCan a("vcan0");
+  SocketCan b("vcan0");
+  const CanFrame sent = make(0x181, 8, 0xA0);
+  REQUIRE(a.send(sent) == Status::kOk);
+  CanFrame got{};
+  repetita::can::RxInfo info;
+  REQUIRE(b.receive(got, monotonic_now_ns() + 1000 * kMs, info) == Status::kOk);
+  CHECK(got.id == 0x181);
+  CHECK(got.len == 8);
+  CHECK(std::memcmp(got.data, sent.data, 8) == 0);
+  CHECK(info.kernel_time_ns > 0);
+  CHECK(info.monotonic_ns > 0);
+  CHECK(a.stats().tx_frames == 1);
+  CHECK(b.stats().rx_frames == 1);
+  // The sender does not hear itself (CAN_RAW_RECV_OWN_MSGS off).
+  CHECK(a.receive(got, monotonic_now_ns() + 20 * kMs) == Status::kTimeout);
+
+  // Short frames keep their length; bytes past len read 0.
+  REQUIRE(b.send(make(0x080, 1, 0x11)) == Status::kOk);
+  REQUIRE(a.receive(got, monotonic_now_ns() + 1000 * kMs) == Status::kOk);
+  CHECK(got.len == 1);
+  CHECK(got.data[0] == 0x11);
+  CHECK(got.data[1] == 0);
+}
+
+TEST_CASE("vcan0 and vcan1 are separate buses", "[can][transport][hil]") {
+  SocketCan a("vcan0");
+  SocketCan b("vcan1");
+  REQUIRE(a.send(make(0x100, 2, 1)) == Status::kOk);
+  CanFrame got{};
+  CHECK(b.receive(got, monotonic_now_ns() + 30 * kMs) == Status::kTimeout);
+}
+
+TEST_CASE("receive filters pass only the listed ids", "[can][transport][hil]") {
+  SocketCanOptions opt;
+  opt.receive_ids = {0x181, 0x182};
+  SocketCan rx("vcan0", opt);
+  SocketCan tx("vcan0");
+  for (std::uint32_t id : {0x180u, 0x181u, 0x183u, 0x182u, 0x701u}) {
+    REQUIRE(tx.send(make(id, 3, 0)) == Status::kOk);
+  }
+  CanFrame got{};
+  REQUIRE(rx.receive(got, monotonic_now_ns() + 1000 * kMs) == Status::kOk);
+  CHECK(got.id == 0x181);
+  REQUIRE(rx.receive(got, monotonic_now_ns() + 1000 * kMs) == Status::kOk);
+  CHECK(got.id == 0x182);
+  CHECK(rx.receive(got, monotonic_now_ns() + 30 * kMs) == Status::kTimeout);
+  CHECK(rx.stats().rx_frames == 2);
+}
+
+TEST_CASE("receive waits until the deadline and not much longer", "[can][transport][hil]") {
+  SocketCan rx("vcan0");
+  CanFrame got{};
+  const std::uint64_t t0 = monotonic_now_ns();
+  CHECK(rx.receive(got, t0 + 50 * kMs) == Status::kTimeout);
+  const std::uint64_t waited = monotonic_now_ns() - t0;
+  CHECK(waited >= 50 * kMs);
+  // A past deadline polls once and returns at once.
+  const std::uint64_t t1 = monotonic_now_ns();
+  CHECK(rx.receive(got, 0) == Status::kTimeout);
+  CHECK(monotonic_now_ns() - t1 < 50 * kMs);
+}
+
+TEST_CASE("error frames are counted, not returned; RTR and 29-bit frames are ignored",
+          "[can][transport][hil]") {
+  SocketCan rx("vcan0");
+  SocketCan tx("vcan0");
+  // vcan never produces bus errors: inject them (class bits in the id, as drivers do).
+  write_raw(tx, CAN_ERR_FLAG | CAN_ERR_CRTL, CAN_ERR_DLC);
+  write_raw(tx, CAN_ERR_FLAG | CAN_ERR_BUSOFF, CAN_ERR_DLC);
+  write_raw(tx, CAN_RTR_FLAG | 0x181, 0);
+  write_raw(tx, CAN_EFF_FLAG | 0x1234567, 8);
+  REQUIRE(tx.send(make(0x203, 3, 7)) == Status::kOk);
+  CanFrame got{};
+  REQUIRE(rx.receive(got, monotonic_now_ns() + 1000 * kMs) == Status::kOk);
+  CHECK(got.id == 0x203);
+  CHECK(rx.stats().rx_error_frames == 2);
+  CHECK(rx.stats().last_error_class == CAN_ERR_BUSOFF);
+  CHECK(rx.stats().rx_ignored == 2);
+  CHECK(rx.stats().rx_frames == 1);
+
+  // With error frames switched off they never reach the socket.
+  SocketCanOptions quiet;
+  quiet.error_frames = false;
+  SocketCan rx2("vcan0", quiet);
+  write_raw(tx, CAN_ERR_FLAG | CAN_ERR_CRTL, CAN_ERR_DLC);
+  CHECK(rx2.receive(got, monotonic_now_ns() + 30 * kMs) == Status::kTimeout);
+  CHECK(rx2.stats().rx_error_frames == 0);
+}
+
+TEST_CASE("kernel queue overflows are counted (SO_RXQ_OVFL)", "[can][transport][hil]") {
+  SocketCan rx("vcan0");
+  const int small = 1;  // the kernel rounds up to its minimum (a few frames)
+  REQUIRE(setsockopt(rx.fd(), SOL_SOCKET, SO_RCVBUF, &small, sizeof small) == 0);
+  SocketCan tx("vcan0");
+  int sent = 0;
+  for (int i = 0; i < 500; ++i) {
+    if (tx.send(make(0x181, 8, static_cast<std::uint8_t>(i))) == Status::kOk) ++sent;
+  }
+  REQUIRE(sent > 100);
+  CanFrame got{};
+  while (rx.receive(got, monotonic_now_ns() + 20 * kMs) == Status::kOk) {
+  }
+  // The kernel reports the drop count with the next frame it queues.
+  REQUIRE(tx.send(make(0x182, 1, 0)) == Status::kOk);
+  ++sent;
+  REQUIRE(rx.receive(got, monotonic_now_ns() + 1000 * kMs) == Status::kOk);
+  CHECK(got.id == 0x182);
+  INFO("received " << rx.stats().rx_frames << ", dropped " << rx.stats().rx_dropped);
+  CHECK(rx.stats().rx_dropped > 0);
+  CHECK(rx.stats().rx_frames + rx.stats().rx_dropped == static_cast<std::uint64_t>(sent));
+}
+
+TEST_CASE("bad frames are refused by send", "[can][transport][hil]") {
+  SocketCan tx("vcan0");
+  CHECK(tx.send(make(0x800, 1, 0)) == Status::kError);
+  CanFrame f = make(0x100, 8, 0);
+  f.len = 9;
+  CHECK(tx.send(f) == Status::kError);
+  CHECK(tx.last_error().find("vcan0") != std::string::npos);
+  CHECK(tx.stats().tx_failed == 2);
+}
+
+TEST_CASE("missing, down and non-CAN interfaces: errors name the interface",
+          "[can][transport][hil]") {
+  try {
+    SocketCan s("vcan9");
+    FAIL("opening vcan9 should fail");
+  } catch (const SocketCanError& e) {
+    const std::string what = e.what();
+    INFO(what);
+    CHECK(what.find("'vcan9' does not exist") != std::string::npos);
+  }
+  std::string error;
+  CHECK_FALSE(SocketCan::open("vcan9", {}, error).has_value());
+  CHECK(error.find("vcan9") != std::string::npos);
+
+  CHECK_FALSE(SocketCan::open("lo", {}, error).has_value());
+  CHECK(error.find("'lo' is not a CAN interface") != std::string::npos);
+
+  // A down interface (needs root, as inside with-vcan's guest).
+  if (std::system("ip link add dev vcan5 type vcan 2>/dev/null") == 0) {
+    CHECK_FALSE(SocketCan::open("vcan5", {}, error).has_value());
+    CHECK(error.find("'vcan5' is down") != std::string::npos);
+    REQUIRE(std::system("ip link set up vcan5") == 0);
+    CHECK(SocketCan::open("vcan5", {}, error).has_value());
+    CHECK(std::system("ip link del vcan5") == 0);
+  } else {
+    WARN("cannot create vcan5 (not root?): down-interface check skipped");
+  }
+}
+
+TEST_CASE("moving a socket keeps it open; the moved-from one is closed", "[can][transport][hil]") {
+  SocketCan a("vcan0");
+  const int fd = a.fd();
+  SocketCan b(std::move(a));
+  CHECK(b.fd() == fd);
+  CHECK(a.fd() == -1);  // NOLINT(bugprone-use-after-move): checking the moved-from state
+  REQUIRE(b.send(make(0x100, 0, 0)) == Status::kOk);
+}
+
+TEST_CASE("candump log lines", "[can][transport]") {
+  const CanFrame f = make(0x181, 3, 0xAB);
+  CHECK(repetita::can::candump_line(1700000000123456789ull, "vcan0", f) ==
+        "(1700000000.123456) vcan0 181#ABACAD");
+  CHECK(repetita::can::candump_line(5000000ull, "can0", make(0x80, 0, 0)) == "(0.005000) can0 080#");
+}

@@ -1,0 +1,28 @@
+// Renders the protocol's signal table (repetita/can/protocol.hpp) as a DBC file.
+// Deterministic: no date, path or version stamp, so the committed docs/repetita.dbc
+// can be compared byte for byte with a fresh rendering.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "repetita/can/protocol.hpp"
+
+namespace repetita::can::dbc {
+
+// One concrete message of the bus: a layout instantiated for a node.
+struct BusMessage {
+  const MessageLayout* layout;
+  std::uint8_t node;  // 0 for NMT and SYNC
+  std::uint32_t id;
+  std::string name;   // e.g. "Feedback_Drive1"
+  std::string sender;
+  std::vector<std::string> receivers;
+};
+
+std::string node_name(std::uint8_t node);
+std::vector<BusMessage> bus_messages();
+std::string render_dbc();
+
+}  // namespace repetita::can::dbc

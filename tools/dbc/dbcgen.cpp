@@ -1,0 +1,60 @@
+// repetita-dbcgen: writes docs/repetita.dbc from the protocol's signal table, or checks
+// that a committed DBC is exactly what the table gives (exit 1 with the first
+// differing line when not).
+#include <CLI/CLI.hpp>
+
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <string>
+
+#include "dbc_text.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"Generate the repetita DBC from the codec's signal table"};
+  std::string out_path, check_path;
+  app.add_option("--out", out_path, "write the DBC to this file (default: stdout)");
+  app.add_option("--check", check_path, "compare this DBC with the generated one");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  const std::string text = repetita::can::dbc::render_dbc();
+  if (!check_path.empty()) {
+    std::ifstream in(check_path, std::ios::binary);
+    if (!in) {
+      std::cerr << check_path << ": cannot read\n";
+      return 2;
+    }
+    std::stringstream ss;
+    ss << in.rdbuf();
+    const std::string have = ss.str();
+    if (have == text) return 0;
+    std::istringstream a(have), b(text);
+    std::string la, lb;
+    for (int line = 1;; ++line) {
+      const bool ga = static_cast<bool>(std::getline(a, la));
+      const bool gb = static_cast<bool>(std::getline(b, lb));
+      if (!ga && !gb) break;
+      if (!ga || !gb || la != lb) {
+        std::cerr << check_path << ":" << line << ": differs from the signal table\n  file:      "
+                  << (ga ? la : "<end of file>") << "\n  generated: " << (gb ? lb : "<end>")
+                  << "\nregenerate: repetita-dbcgen --out " << check_path << "\n";
+        break;
+      }
+    }
+    return 1;
+  }
+  if (out_path.empty()) {
+    std::cout << text;
+    return 0;
+  }
+  std::ofstream out(out_path, std::ios::binary);
+  out << text;
+  if (!out) {
+    std::cerr << out_path << ": cannot write\n";
+    return 2;
+  }
+  return 0;
+}
