@@ -1,13 +1,15 @@
-# Robot model: closed form vs KDL, properties, M/N/W, loader errors.
+# Robot model (closed form vs KDL, properties, M/N/W, loader errors) and the true plant.
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
 
 add_executable(repetita_model_tests
   test_model_kdl.cpp
   test_model_terms.cpp
   test_load_robot.cpp
+  test_plant.cpp
 )
 target_include_directories(repetita_model_tests SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
-target_link_libraries(repetita_model_tests PRIVATE repetita::model repetita_catch_main ${orocos_kdl_LIBRARIES})
+target_link_libraries(repetita_model_tests PRIVATE repetita::model repetita::plant repetita_catch_main
+  ${orocos_kdl_LIBRARIES})
 target_compile_definitions(repetita_model_tests PRIVATE
   REPETITA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   REPETITA_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/tmp")

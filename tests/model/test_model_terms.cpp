@@ -119,3 +119,18 @@ TEST_CASE("gravity torques on the paper's arm at known poses", "[model]") {
   const Vec3 gu = model::g(p, Vec3(0.0, 1.5707963267948966, 0.0));
   CHECK(gu.norm() < 1e-12);
 }
+
+TEST_CASE("g(q) is the gradient of the potential energy", "[model]") {
+  const RobotParams p = test::paper_robot();
+  std::mt19937_64 rng(19);
+  for (int s = 0; s < 200; ++s) {
+    const Vec3 q = test::uniform_vec(rng, -3.2, 3.2);
+    const double h = 1e-6;
+    Vec3 grad;
+    for (int j = 0; j < 3; ++j) {
+      const Vec3 e = Vec3::Unit(j) * h;
+      grad(j) = (model::potential_energy(p, q + e) - model::potential_energy(p, q - e)) / (2.0 * h);
+    }
+    CHECK((grad - model::g(p, q)).norm() <= 1e-7 * model::g(p, q).norm() + 1e-7);
+  }
+}

@@ -266,6 +266,15 @@ Vec3 g(const RobotParams& p, const Vec3& q) {
   return Vec3(0.0, p.g_mps2 * (m2 * G.rho2 + m3 * G.rho3), p.g_mps2 * m3 * G.kappa3);
 }
 
+double potential_energy(const RobotParams& p, const Vec3& q) {
+  // Frame 1's y axis is z_0 (alpha_1 = pi/2), so a COM's height is d_1 plus its frame-1
+  // y coordinate: y_1 for link 1, sigma_2 and sigma_3 for links 2 and 3.
+  const Geometry G = geometry(p, q);
+  const double d1 = p.dh[0].d_m;
+  return p.g_mps2 * (p.links[0].mass_kg * (d1 + p.links[0].com_m(1)) + p.links[1].mass_kg * (d1 + G.sigma2) +
+                     p.links[2].mass_kg * (d1 + G.sigma3));
+}
+
 namespace {
 Vec3 motor_vec(const RobotParams& p, double (*f)(const Motor&)) {
   return Vec3(f(p.motors[0]), f(p.motors[1]), f(p.motors[2]));

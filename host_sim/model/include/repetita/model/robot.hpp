@@ -57,6 +57,8 @@ RobotParams load_robot(const std::string& path);
 Mat3 D(const RobotParams& p, const Vec3& q);                   // inertia matrix
 Mat3 C(const RobotParams& p, const Vec3& q, const Vec3& qd);   // Christoffel factorisation
 Vec3 g(const RobotParams& p, const Vec3& q);                   // gravity torques
+// Potential energy of the links [J] (heights from the base, z_0 up); g(q) = dP/dq.
+double potential_energy(const RobotParams& p, const Vec3& q);
 
 // Voltage-level terms of eq. (2): M qdd + N qd + W + xi = V.
 Mat3 M(const RobotParams& p, const Vec3& q);                   // eq. (3)
