@@ -60,3 +60,13 @@ add_test(NAME fw_no_heap_symbols
   COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DLIB=$<TARGET_FILE:repetita_firmware>
           "-DSYMBOLS=${REPETITA_HEAP_SYMBOLS}"
           -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_heap_symbols.cmake)
+
+# With the generated paper table (gains/ is configured before tests/): the generator's
+# and the core's conventions agree on the table's own linearised plant.
+if(TARGET repetita_table_paper_95)
+  add_executable(test_firmware_paper_table test_paper_table.cpp)
+  target_link_libraries(test_firmware_paper_table PRIVATE repetita_firmware
+    repetita_table_paper_95 repetita_catch_main)
+  repetita_warnings(test_firmware_paper_table)
+  catch_discover_tests(test_firmware_paper_table)
+endif()
