@@ -9,6 +9,7 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(RepetitaWarnings)
+include(RepetitaGainTable)
 
 option(REPETITA_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 if(REPETITA_SANITIZE)

@@ -1,0 +1,32 @@
+// Writers for a GeneratedTable: the C++ source holding it as const float32 data (flash on
+// the MCU), the header declaring its symbol, the JSON report and the per-step CSV.
+// Output depends only on the table (no time stamp, no path): two runs give the same bytes.
+#pragma once
+
+#include "repetita/gaingen/generate.hpp"
+
+#include <string>
+
+namespace repetita::gaingen {
+
+// Source defining `extern const repetita::fw::GainTable repetita::tables::<symbol>` (and
+// its header record and steps, internal linkage). Floats are printed with %.9g, which
+// round-trips float32 exactly. `config_name` (a file name, no directory) goes in a comment.
+std::string emit_source(const GeneratedTable& t, const std::string& symbol, const std::string& config_name);
+
+// `repetita/tables/<symbol>.hpp`: declares the symbol.
+std::string emit_header(const std::string& symbol);
+
+// The --report JSON (keys: see README of tools/gaingen / the issue).
+std::string report_json(const GeneratedTable& t);
+
+// One row per full-resolution step: k, t_s, K (18, row-major), V_d (3).
+std::string dump_csv(const GeneratedTable& t);
+
+// A float as a C++ float literal that reads back to the same bits ("1.5f", "-0.0f").
+std::string float_literal(float v);
+
+// A valid C++ identifier from a table name ("paper-95" -> "paper_95").
+std::string symbol_from_name(const std::string& name);
+
+}  // namespace repetita::gaingen

@@ -1,0 +1,77 @@
+// The gain-table generator: from a controller configuration to the float32 table the
+// firmware reads (repetita::fw::TableHeader + TableStep[]), in double precision, with
+// the full-resolution double data and the diagnostics kept for other tools (the SIL
+// runner builds its tables in memory through generate()).
+#pragma once
+
+#include "repetita/firmware/table.hpp"
+#include "repetita/gaingen/config.hpp"
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+namespace repetita::gaingen {
+
+// Everything at one step k of the period (t = k sigma), full resolution, double.
+struct StepDetail {
+  double t_s = 0.0;
+  Vec3 q_d, qd_d, qdd_d;  // desired trajectory, analytic
+  Mat3 Mh, Nh;            // nominal M(q_d), N(q_d, qd_d), eqs. (3)-(4)
+  Vec3 V_d_v;             // eq. (10), nominal terms: Mh qdd_d + Nh qd_d + Wh
+  Mat6 A;                 // A_k = I + sigma A(k sigma), eq. (16)
+  Mat63 B;                // B_k = sigma B(k sigma)
+  Mat36 K;                // DLQ gain K_k, eq. (34)
+  Mat6 P;                 // the Riccati p K_k was computed from (see RiccatiResult::P)
+};
+
+struct Diagnostics {
+  std::string riccati;                    // "paper-forward" | "periodic"
+  int periods_iterated = 0;               // periods the recursion ran until periodic
+  double periodicity_residual = 0.0;      // see RiccatiResult::residual; < periodicity_tol
+  double p_periodicity_residual = 0.0;    // the same rule on the Riccati p
+  double periodicity_tol = 0.0;
+  double max_step_spectral_radius = 0.0;  // max_k rho(A_k - B_k K_k)
+  // rho(Phi), Phi = prod_{k=N-1..0} (A_k - B_k K_k), computed with rescaling; its log10
+  // is kept as well because rho itself can underflow a double.
+  double monodromy_spectral_radius = 0.0;
+  double monodromy_log10_spectral_radius = 0.0;
+  // Stored (float32) table, interpolated back to every step, against the double
+  // full-resolution values: max_k ||K~_k - K_k||_F / max_k ||K_k||_F, and for V_d the
+  // max absolute error [V] and that over max_k |V_d,k|_inf.
+  double max_rel_interp_error = 0.0;
+  double max_interp_error_V_d_v = 0.0;
+  double max_rel_interp_error_V_d = 0.0;
+  double max_abs_V_d_v = 0.0;             // max over k, joints of |V_d|
+  double generation_s = 0.0;              // wall time of generate()
+};
+
+struct GeneratedTable {
+  std::string name;                    // config.name, e.g. "paper-95"
+  fw::TableHeader header{};            // as stored, CRC and hash filled in
+  std::vector<fw::TableStep> steps;    // header.n_stored entries, step i = k = i*stride
+  std::vector<StepDetail> full;        // N entries, k = 0..N-1
+  Diagnostics diag;
+  std::string canonical_config;        // canonical_text(config); CRC32 = header.config_hash
+
+  std::size_t bytes() const { return sizeof(fw::TableHeader) + steps.size() * sizeof(fw::TableStep); }
+  fw::GainTable view() const { return {&header, steps.data(), name.c_str()}; }
+};
+
+// Builds the table. Throws ConfigError on bad input, including (key "trajectory") a
+// V_d beyond +-v_max_v at some t and joint, and (key "lqr.max_periods") a recursion
+// that does not become periodic within max_periods.
+GeneratedTable generate(const ControllerConfig& cfg);
+
+// The float32 step stored for full-resolution step k (no interpolation).
+fw::TableStep to_table_step(const StepDetail& s, double sigma_s);
+
+// The firmware's reading rule, in double: step k (0 <= k < N) from the stored steps,
+// index i = k / stride, fraction f = (k % stride) / stride, linear between stored i and
+// (i + 1) mod n_stored (the period wraps); kHold returns stored i.
+fw::TableStep interpolate(const fw::TableHeader& h, const fw::TableStep* steps, int k);
+
+// The CRC32 the header carries over the stored steps.
+std::uint32_t data_crc32(const std::vector<fw::TableStep>& steps);
+
+}  // namespace repetita::gaingen

@@ -1,0 +1,280 @@
+#include "repetita/gaingen/config.hpp"
+
+#include <Eigen/Eigenvalues>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+namespace repetita::gaingen {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+std::string num(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.10g", v);
+  return buf;
+}
+
+[[noreturn]] void fail(const ControllerConfig& cfg, const std::string& key, const std::string& expected,
+                       const std::string& got) {
+  throw ConfigError(cfg.file + ": " + key + ": expected " + expected + ", got " + got);
+}
+
+// A square matrix given either as `<key>_diag = [n numbers]` or `<key> = [[n] x n]`.
+template <int n>
+Eigen::Matrix<double, n, n> read_weight(const config::Fields& f, const toml::table& t, const std::string& key) {
+  const std::string diag_key = key + "_diag";
+  const bool has_full = f.has(key);
+  const bool has_diag = f.has(diag_key);
+  if (has_full == has_diag) {
+    f.fail(key, "exactly one of " + f.key_path(key) + " (" + std::to_string(n) + "x" + std::to_string(n) +
+                    ") or " + f.key_path(diag_key) + " (" + std::to_string(n) + " numbers)",
+           has_full ? "both" : "neither (missing key)");
+  }
+  Eigen::Matrix<double, n, n> m = Eigen::Matrix<double, n, n>::Zero();
+  if (has_diag) {
+    const auto d = f.numbers(diag_key, static_cast<std::size_t>(n));
+    for (int i = 0; i < n; ++i) m(i, i) = d[static_cast<std::size_t>(i)];
+    return m;
+  }
+  const std::string expected = "an array of " + std::to_string(n) + " rows of " + std::to_string(n) + " numbers";
+  const toml::array* rows = t.get(key)->as_array();
+  if (rows == nullptr || rows->size() != static_cast<std::size_t>(n)) {
+    f.fail(key, expected, config::describe(*t.get(key)));
+  }
+  for (int i = 0; i < n; ++i) {
+    const toml::array* row = rows->get(static_cast<std::size_t>(i))->as_array();
+    if (row == nullptr || row->size() != static_cast<std::size_t>(n)) {
+      f.fail(key, expected, config::describe(*rows->get(static_cast<std::size_t>(i))) + " at row " + std::to_string(i));
+    }
+    for (int j = 0; j < n; ++j) {
+      const toml::node& e = *row->get(static_cast<std::size_t>(j));
+      double v = 0.0;
+      if (auto x = e.value_exact<int64_t>()) {
+        v = static_cast<double>(*x);
+      } else if (auto y = e.value_exact<double>()) {
+        v = *y;
+      } else {
+        f.fail(key, expected, config::describe(e) + " at [" + std::to_string(i) + "][" + std::to_string(j) + "]");
+      }
+      if (!std::isfinite(v)) f.fail(key, expected + " (finite)", num(v));
+      m(i, j) = v;
+    }
+  }
+  return m;
+}
+
+Vec3 vec3_or(const config::Fields& f, const char* key, const Vec3& dflt) {
+  return f.has(key) ? f.vec3(key) : dflt;
+}
+
+// Which key a weight came from, for messages.
+std::string weight_key(const std::string& table_key) { return "lqr." + table_key; }
+
+}  // namespace
+
+Vec3 Trajectory::q(double t_s) const {
+  Vec3 out;
+  for (int j = 0; j < 3; ++j) out(j) = offset_rad(j) + amplitude_rad(j) * std::cos(omega_radps(j) * t_s + phase_rad(j));
+  return out;
+}
+
+Vec3 Trajectory::qd(double t_s) const {
+  Vec3 out;
+  for (int j = 0; j < 3; ++j) out(j) = -amplitude_rad(j) * omega_radps(j) * std::sin(omega_radps(j) * t_s + phase_rad(j));
+  return out;
+}
+
+Vec3 Trajectory::qdd(double t_s) const {
+  Vec3 out;
+  for (int j = 0; j < 3; ++j) {
+    out(j) = -amplitude_rad(j) * omega_radps(j) * omega_radps(j) * std::cos(omega_radps(j) * t_s + phase_rad(j));
+  }
+  return out;
+}
+
+const char* to_string(Riccati r) { return r == Riccati::kPaperForward ? "paper-forward" : "periodic"; }
+
+int ControllerConfig::n_steps() const { return static_cast<int>(std::llround(trajectory.period_s / sigma_s)); }
+
+ControllerConfig load_controller_config(const std::string& path) {
+  const toml::table root = config::parse_file(path);
+  ControllerConfig cfg;
+  cfg.file = path;
+  cfg.name = std::filesystem::path(path).stem().string();
+
+  const config::Fields top(root, path);
+  top.only({"nominal", "trajectory", "sigma_s", "v_max_v", "lqr", "table"});
+
+  const config::Fields nominal = top.table("nominal");
+  nominal.only({"robot", "scale"});
+  const std::string robot_rel = nominal.string("robot");
+  {
+    std::filesystem::path p(robot_rel);
+    if (p.is_relative()) p = std::filesystem::path(path).parent_path() / p;
+    cfg.robot_file = p.lexically_normal().string();
+  }
+  cfg.nominal_scale = nominal.positive("scale");
+
+  const config::Fields traj = top.table("trajectory");
+  traj.only({"period_s", "offset_rad", "amplitude_rad", "omega_radps", "phase_rad"});
+  cfg.trajectory.period_s = traj.positive("period_s");
+  // Defaults: the paper's q_d = cos(0.1 pi t) on every joint, eq. (41).
+  const Trajectory paper;
+  cfg.trajectory.offset_rad = vec3_or(traj, "offset_rad", paper.offset_rad);
+  cfg.trajectory.amplitude_rad = vec3_or(traj, "amplitude_rad", paper.amplitude_rad);
+  cfg.trajectory.omega_radps = vec3_or(traj, "omega_radps", paper.omega_radps);
+  cfg.trajectory.phase_rad = vec3_or(traj, "phase_rad", paper.phase_rad);
+
+  cfg.sigma_s = top.positive("sigma_s");
+  cfg.v_max_v = top.positive("v_max_v");
+
+  const config::Fields lqr = top.table("lqr");
+  lqr.only({"riccati", "Q", "Q_diag", "R", "R_diag", "periodicity_tol", "max_periods"});
+  cfg.riccati = lqr.one_of("riccati", {"paper-forward", "periodic"}) == "paper-forward" ? Riccati::kPaperForward
+                                                                                       : Riccati::kPeriodic;
+  const toml::table& lqr_table = *root.get("lqr")->as_table();
+  cfg.Q = read_weight<6>(lqr, lqr_table, "Q");
+  cfg.R = read_weight<3>(lqr, lqr_table, "R");
+  cfg.periodicity_tol = lqr.has("periodicity_tol") ? lqr.positive("periodicity_tol") : 1e-9;
+  if (lqr.has("max_periods")) {
+    const long long m = lqr.integer("max_periods");
+    if (m < 2 || m > 100000) lqr.fail("max_periods", "an integer in [2, 100000]", std::to_string(m));
+    cfg.max_periods = static_cast<int>(m);
+  }
+
+  const config::Fields table = top.table("table");
+  table.only({"stride", "interpolation"});
+  const long long stride = table.integer("stride");
+  if (stride < 1 || stride > 1000000) table.fail("stride", "an integer >= 1", std::to_string(stride));
+  cfg.stride = static_cast<int>(stride);
+  cfg.interpolation =
+      table.one_of("interpolation", {"linear", "hold"}) == "linear" ? fw::Interpolation::kLinear : fw::Interpolation::kHold;
+
+  validate(cfg);  // before the robot: cheaper checks first, each naming its key
+  cfg.nominal = model::load_robot(cfg.robot_file).nominal(cfg.nominal_scale);
+  return cfg;
+}
+
+void validate(const ControllerConfig& cfg) {
+  if (!(cfg.sigma_s > 0.0) || !std::isfinite(cfg.sigma_s)) fail(cfg, "sigma_s", "a number > 0", num(cfg.sigma_s));
+  if (!(cfg.v_max_v > 0.0) || !std::isfinite(cfg.v_max_v)) fail(cfg, "v_max_v", "a number > 0", num(cfg.v_max_v));
+  const Trajectory& tr = cfg.trajectory;
+  if (!(tr.period_s > 0.0) || !std::isfinite(tr.period_s)) {
+    fail(cfg, "trajectory.period_s", "a number > 0", num(tr.period_s));
+  }
+
+  // Period a whole number of sampling periods (DESIGN item 4), within 1e-9 relative.
+  const double steps = tr.period_s / cfg.sigma_s;
+  const double n = std::round(steps);
+  if (n < 2.0 || std::abs(steps - n) > 1e-9 * n) {
+    fail(cfg, "trajectory.period_s",
+         "a whole number (>= 2) of sigma_s = " + num(cfg.sigma_s) + " s", num(tr.period_s) + " s = " + num(steps) + " steps");
+  }
+  if (n > 10'000'000.0) fail(cfg, "trajectory.period_s", "at most 1e7 steps of sigma_s", num(n) + " steps");
+
+  // The trajectory must repeat with period_s: omega_j T / (2 pi) whole (any omega if
+  // the amplitude is 0).
+  for (int j = 0; j < 3; ++j) {
+    if (tr.amplitude_rad(j) == 0.0) continue;
+    const double cycles = tr.omega_radps(j) * tr.period_s / (2.0 * kPi);
+    const double c = std::round(cycles);
+    if (std::abs(cycles - c) > 1e-9 * std::max(1.0, std::abs(c))) {
+      fail(cfg, "trajectory.omega_radps",
+           "omega[" + std::to_string(j) + "] * period_s / (2 pi) a whole number (the trajectory must repeat every period_s)",
+           num(tr.omega_radps(j)) + " rad/s (" + num(cycles) + " cycles per period)");
+    }
+  }
+
+  // Q symmetric positive semi-definite, R symmetric positive definite.
+  auto sym_check = [&](const auto& m, const std::string& key) {
+    const double scale = std::max(1.0, m.cwiseAbs().maxCoeff());
+    if ((m - m.transpose()).cwiseAbs().maxCoeff() > 1e-12 * scale) {
+      fail(cfg, key, "a symmetric matrix", "an asymmetric one (max |M - M^T| = " +
+                                               num((m - m.transpose()).cwiseAbs().maxCoeff()) + ")");
+    }
+  };
+  sym_check(cfg.Q, weight_key("Q"));
+  sym_check(cfg.R, weight_key("R"));
+  {
+    Eigen::SelfAdjointEigenSolver<Mat6> es(cfg.Q);
+    const double lo = es.eigenvalues().minCoeff();
+    const double hi = std::max(1.0, es.eigenvalues().cwiseAbs().maxCoeff());
+    if (lo < -1e-12 * hi) fail(cfg, weight_key("Q"), "a positive semi-definite matrix", "min eigenvalue " + num(lo));
+  }
+  {
+    Eigen::SelfAdjointEigenSolver<Mat3> es(cfg.R);
+    const double lo = es.eigenvalues().minCoeff();
+    if (!(lo > 0.0)) fail(cfg, weight_key("R"), "a positive definite matrix", "min eigenvalue " + num(lo));
+  }
+  if (!(cfg.periodicity_tol > 0.0)) fail(cfg, "lqr.periodicity_tol", "a number > 0", num(cfg.periodicity_tol));
+  if (cfg.max_periods < 2) fail(cfg, "lqr.max_periods", "an integer >= 2", std::to_string(cfg.max_periods));
+
+  const int n_steps = static_cast<int>(n);
+  if (cfg.stride < 1 || n_steps % cfg.stride != 0) {
+    fail(cfg, "table.stride", "a divisor of n_steps = " + std::to_string(n_steps), std::to_string(cfg.stride));
+  }
+  if (!(cfg.nominal_scale > 0.0)) fail(cfg, "nominal.scale", "a number > 0", num(cfg.nominal_scale));
+}
+
+std::string canonical_text(const ControllerConfig& cfg) {
+  std::ostringstream os;
+  auto hx = [&os](double v) {
+    char buf[40];
+    std::snprintf(buf, sizeof buf, "%a ", v);
+    os << buf;
+  };
+  auto mat = [&](const auto& m) {
+    for (int i = 0; i < m.rows(); ++i)
+      for (int j = 0; j < m.cols(); ++j) hx(m(i, j));
+    os << '\n';
+  };
+  os << "repetita-gaingen config v1\n";
+  os << "riccati " << to_string(cfg.riccati) << '\n';
+  os << "scale ";
+  hx(cfg.nominal_scale);
+  os << "\nrobot g ";
+  const model::RobotParams& p = cfg.nominal;
+  hx(p.g_mps2);
+  os << '\n';
+  for (int i = 0; i < model::kJoints; ++i) {
+    const auto& dh = p.dh[static_cast<std::size_t>(i)];
+    const auto& l = p.links[static_cast<std::size_t>(i)];
+    const auto& m = p.motors[static_cast<std::size_t>(i)];
+    os << "dh ";
+    hx(dh.d_m), hx(dh.a_m), hx(dh.alpha_rad);
+    os << "\nlink ";
+    hx(l.mass_kg);
+    mat(l.com_m.transpose());
+    mat(l.inertia_kgm2);
+    os << "motor ";
+    hx(m.K_b), hx(m.K_m), hx(m.J_m), hx(m.B_m), hx(m.r), hx(m.R_a), hx(m.L_a);
+    os << '\n';
+  }
+  const Trajectory& t = cfg.trajectory;
+  os << "trajectory ";
+  hx(t.period_s);
+  mat(t.offset_rad.transpose());
+  mat(t.amplitude_rad.transpose());
+  mat(t.omega_radps.transpose());
+  mat(t.phase_rad.transpose());
+  os << "sigma ";
+  hx(cfg.sigma_s);
+  os << "v_max ";
+  hx(cfg.v_max_v);
+  os << "\nQ ";
+  mat(cfg.Q);
+  os << "R ";
+  mat(cfg.R);
+  os << "tol ";
+  hx(cfg.periodicity_tol);
+  os << "max_periods " << cfg.max_periods << "\nstride " << cfg.stride << " interpolation "
+     << static_cast<unsigned>(cfg.interpolation) << '\n';
+  return os.str();
+}
+
+}  // namespace repetita::gaingen

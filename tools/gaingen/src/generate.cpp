@@ -1,0 +1,196 @@
+#include "repetita/gaingen/generate.hpp"
+
+#include "repetita/firmware/crc32.hpp"
+#include "repetita/gaingen/riccati.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+
+namespace repetita::gaingen {
+
+namespace {
+
+std::string num(double v, const char* fmt = "%.6g") {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, fmt, v);
+  return buf;
+}
+
+template <int R, int C>
+void put(float* dst, const Eigen::Matrix<double, R, C>& m) {  // row-major float32
+  for (int i = 0; i < R; ++i)
+    for (int j = 0; j < C; ++j) dst[i * C + j] = static_cast<float>(m(i, j));
+}
+
+double spectral_radius(const Mat6& m) {
+  Eigen::EigenSolver<Mat6> es(m, false);
+  return es.eigenvalues().cwiseAbs().maxCoeff();
+}
+
+// Fields of a TableStep as one flat float array (the struct is unpadded float32).
+constexpr int kFloats = static_cast<int>(sizeof(fw::TableStep) / sizeof(float));
+const float* flat(const fw::TableStep& s) { return reinterpret_cast<const float*>(&s); }
+float* flat(fw::TableStep& s) { return reinterpret_cast<float*>(&s); }
+
+}  // namespace
+
+fw::TableStep to_table_step(const StepDetail& s, double sigma_s) {
+  fw::TableStep t{};
+  put<3, 1>(t.q_d_rad, s.q_d);
+  put<3, 1>(t.qd_d_radps, s.qd_d);
+  put<3, 6>(t.K, s.K);
+  put<3, 1>(t.V_d_v, s.V_d_v);
+  put<3, 3>(t.pinvB_lower, Mat3(s.Mh / sigma_s));                // (25): pinv(B_k) = [0, Mh/sigma]
+  put<3, 3>(t.A_lower, Mat3(s.A.bottomRightCorner<3, 3>()));     // (16)
+  put<3, 3>(t.B_lower, Mat3(s.B.bottomRows<3>()));               // (16)
+  return t;
+}
+
+fw::TableStep interpolate(const fw::TableHeader& h, const fw::TableStep* steps, int k) {
+  const int stride = static_cast<int>(h.stride);
+  const int n_stored = static_cast<int>(h.n_stored);
+  const int i = k / stride;
+  const int r = k % stride;
+  if (r == 0 || h.interpolation == static_cast<std::uint32_t>(fw::Interpolation::kHold)) return steps[i];
+  const double f = static_cast<double>(r) / static_cast<double>(stride);
+  const float* a = flat(steps[i]);
+  const float* b = flat(steps[(i + 1) % n_stored]);
+  fw::TableStep out{};
+  float* o = flat(out);
+  for (int j = 0; j < kFloats; ++j) o[j] = static_cast<float>((1.0 - f) * a[j] + f * b[j]);
+  return out;
+}
+
+std::uint32_t data_crc32(const std::vector<fw::TableStep>& steps) {
+  return fw::crc32(steps.data(), steps.size() * sizeof(fw::TableStep));
+}
+
+GeneratedTable generate(const ControllerConfig& cfg) {
+  const auto t0 = std::chrono::steady_clock::now();
+  validate(cfg);
+  const int n = cfg.n_steps();
+  const double sigma = cfg.sigma_s;
+  const auto un = static_cast<std::size_t>(n);
+
+  GeneratedTable out;
+  out.name = cfg.name;
+  out.full.resize(un);
+  std::vector<Mat6> A(un);
+  std::vector<Mat63> B(un);
+
+  // Linearised error dynamics and feed-forward along q_d, nominal model throughout
+  // (DESIGN item 10): A(t), B(t) of (15), discretised by (16); V_d of (10).
+  double worst_excess = 0.0;
+  int worst_k = -1;
+  int worst_joint = 0;
+  for (int k = 0; k < n; ++k) {
+    StepDetail& s = out.full[static_cast<std::size_t>(k)];
+    s.t_s = k * sigma;
+    s.q_d = cfg.trajectory.q(s.t_s);
+    s.qd_d = cfg.trajectory.qd(s.t_s);
+    s.qdd_d = cfg.trajectory.qdd(s.t_s);
+    s.Mh = model::M(cfg.nominal, s.q_d);
+    s.Nh = model::N(cfg.nominal, s.q_d, s.qd_d);
+    s.V_d_v = s.Mh * s.qdd_d + s.Nh * s.qd_d + model::W(cfg.nominal, s.q_d);
+    for (int j = 0; j < 3; ++j) {
+      const double excess = std::abs(s.V_d_v(j)) - cfg.v_max_v;
+      if (excess > worst_excess) {
+        worst_excess = excess;
+        worst_k = k;
+        worst_joint = j;
+      }
+    }
+    const Mat3 Minv = s.Mh.llt().solve(Mat3::Identity());  // M is symmetric positive definite
+    s.A.setIdentity();
+    s.A.topRightCorner<3, 3>() = sigma * Mat3::Identity();
+    s.A.bottomRightCorner<3, 3>() = Mat3::Identity() - sigma * Minv * s.Nh;
+    s.B.setZero();
+    s.B.bottomRows<3>() = sigma * Minv;
+    A[static_cast<std::size_t>(k)] = s.A;
+    B[static_cast<std::size_t>(k)] = s.B;
+  }
+  if (worst_k >= 0) {
+    const StepDetail& s = out.full[static_cast<std::size_t>(worst_k)];
+    throw ConfigError(cfg.file + ": trajectory: expected a trajectory the motors can follow, |V_d| <= v_max_v = " +
+                      num(cfg.v_max_v) + " V (eq. 10, nominal model), got V_d = " + num(s.V_d_v(worst_joint)) +
+                      " V on joint " + std::to_string(worst_joint + 1) + " at t = " + num(s.t_s) + " s (the worst step)");
+  }
+
+  const RiccatiResult ric = cfg.riccati == Riccati::kPaperForward
+                                ? paper_forward(A, B, cfg.Q, cfg.R, cfg.periodicity_tol, cfg.max_periods)
+                                : periodic_backward(A, B, cfg.Q, cfg.R, cfg.periodicity_tol, cfg.max_periods);
+  if (!ric.converged) {
+    throw ConfigError(cfg.file + ": lqr.max_periods: expected enough periods for K to become periodic within " +
+                      num(cfg.periodicity_tol) + ", got residual " + num(ric.residual) + " (K), " + num(ric.p_residual) + " (p) after " +
+                      std::to_string(ric.periods) + " periods");
+  }
+  for (std::size_t k = 0; k < un; ++k) {
+    out.full[k].K = ric.K[k];
+    out.full[k].P = ric.P[k];
+  }
+
+  // Stored table.
+  fw::TableHeader& h = out.header;
+  h.magic = fw::kTableMagic;
+  h.format_version = fw::kTableFormatVersion;
+  h.n_steps = static_cast<std::uint32_t>(n);
+  h.stride = static_cast<std::uint32_t>(cfg.stride);
+  h.n_stored = static_cast<std::uint32_t>(n / cfg.stride);
+  h.interpolation = static_cast<std::uint32_t>(cfg.interpolation);
+  h.sigma_s = static_cast<float>(sigma);
+  h.v_max_v = static_cast<float>(cfg.v_max_v);
+  out.canonical_config = canonical_text(cfg);
+  h.config_hash = fw::crc32(out.canonical_config.data(), out.canonical_config.size());
+  out.steps.reserve(h.n_stored);
+  for (std::size_t k = 0; k < un; k += static_cast<std::size_t>(cfg.stride)) {
+    out.steps.push_back(to_table_step(out.full[k], sigma));
+  }
+  h.data_crc32 = data_crc32(out.steps);
+
+  // Diagnostics: closed-loop stability along the period and the cost of the stride.
+  Diagnostics& d = out.diag;
+  d.riccati = to_string(cfg.riccati);
+  d.periods_iterated = ric.periods;
+  d.periodicity_residual = ric.residual;
+  d.p_periodicity_residual = ric.p_residual;
+  d.periodicity_tol = cfg.periodicity_tol;
+  Mat6 phi = Mat6::Identity();
+  double log10_scale = 0.0;
+  double k_err = 0.0, k_max = 0.0, v_err = 0.0;
+  for (int k = 0; k < n; ++k) {
+    const StepDetail& s = out.full[static_cast<std::size_t>(k)];
+    const Mat6 acl = s.A - s.B * s.K;
+    d.max_step_spectral_radius = std::max(d.max_step_spectral_radius, spectral_radius(acl));
+    phi = acl * phi;
+    const double m = phi.cwiseAbs().maxCoeff();  // rescale: the product underflows otherwise
+    if (m > 0.0) {
+      phi /= m;
+      log10_scale += std::log10(m);
+    }
+    const fw::TableStep ip = interpolate(h, out.steps.data(), k);
+    Mat36 ki;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 6; ++j) ki(i, j) = ip.K[i * 6 + j];
+    k_err = std::max(k_err, (ki - s.K).norm());
+    k_max = std::max(k_max, s.K.norm());
+    for (int j = 0; j < 3; ++j) {
+      v_err = std::max(v_err, std::abs(static_cast<double>(ip.V_d_v[j]) - s.V_d_v(j)));
+      d.max_abs_V_d_v = std::max(d.max_abs_V_d_v, std::abs(s.V_d_v(j)));
+    }
+  }
+  const double rho_tilde = spectral_radius(phi);
+  d.monodromy_log10_spectral_radius = log10_scale + std::log10(rho_tilde);
+  d.monodromy_spectral_radius = std::pow(10.0, d.monodromy_log10_spectral_radius);
+  d.max_rel_interp_error = k_max > 0.0 ? k_err / k_max : k_err;
+  d.max_interp_error_V_d_v = v_err;
+  d.max_rel_interp_error_V_d = d.max_abs_V_d_v > 0.0 ? v_err / d.max_abs_V_d_v : v_err;
+  d.generation_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+}  // namespace repetita::gaingen
