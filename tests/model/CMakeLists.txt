@@ -6,12 +6,15 @@ add_executable(repetita_model_tests
   test_model_terms.cpp
   test_load_robot.cpp
   test_plant.cpp
+  test_model_cli.cpp
 )
 target_include_directories(repetita_model_tests SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
-target_link_libraries(repetita_model_tests PRIVATE repetita::model repetita::plant repetita_catch_main
+target_link_libraries(repetita_model_tests PRIVATE repetita::model repetita::plant repetita_model_cli repetita_catch_main
   ${orocos_kdl_LIBRARIES})
 target_compile_definitions(repetita_model_tests PRIVATE
   REPETITA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  REPETITA_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/tmp")
+  REPETITA_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/tmp"
+  REPETITA_MODEL_CLI="$<TARGET_FILE:repetita-model>")
+add_dependencies(repetita_model_tests repetita-model)
 repetita_warnings(repetita_model_tests)
 catch_discover_tests(repetita_model_tests TEST_PREFIX "model:")

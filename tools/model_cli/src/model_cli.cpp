@@ -1,0 +1,120 @@
+#include "repetita/model_cli/model_cli.hpp"
+
+#include "repetita/model/toml_fields.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <iostream>
+#include <vector>
+
+namespace repetita::model_cli {
+
+namespace {
+
+std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t");
+  if (b == std::string::npos) return "";
+  const auto e = s.find_last_not_of(" \t");
+  return s.substr(b, e - b + 1);
+}
+
+// One finite number occupying all of `s`; nullopt-like via bool.
+bool parse_number(const std::string& s, double& out) {
+  const std::string t = trim(s);
+  if (t.empty()) return false;
+  errno = 0;
+  char* end = nullptr;
+  const double v = std::strtod(t.c_str(), &end);
+  if (end != t.c_str() + t.size() || errno == ERANGE || !std::isfinite(v)) return false;
+  out = v;
+  return true;
+}
+
+nlohmann::json mat_json(const model::Mat3& m) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (int r = 0; r < 3; ++r) rows.push_back({m(r, 0), m(r, 1), m(r, 2)});
+  return rows;
+}
+
+nlohmann::json vec_json(const model::Vec3& v) { return {v(0), v(1), v(2)}; }
+
+}  // namespace
+
+model::Vec3 parse_vec3(const std::string& text, const std::string& arg) {
+  std::vector<std::string> parts;
+  std::string::size_type start = 0;
+  while (true) {
+    const auto comma = text.find(',', start);
+    parts.push_back(text.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  const std::string expected = arg + ": expected three finite numbers a,b,c, got \"" + text + "\"";
+  if (parts.size() != 3) throw ArgumentError(expected + " (" + std::to_string(parts.size()) + " values)");
+  model::Vec3 v;
+  for (int i = 0; i < 3; ++i) {
+    double x = 0.0;
+    if (!parse_number(parts[static_cast<std::size_t>(i)], x)) {
+      throw ArgumentError(expected + " (value " + std::to_string(i + 1) + " is not a finite number)");
+    }
+    v(i) = x;
+  }
+  return v;
+}
+
+double parse_scale(const std::string& text, const std::string& arg) {
+  double x = 0.0;
+  if (!parse_number(text, x) || !(x > 0.0)) {
+    throw ArgumentError(arg + ": expected a finite number > 0, got \"" + text + "\"");
+  }
+  return x;
+}
+
+nlohmann::json model_terms(const model::RobotParams& p, const model::Vec3& q, const model::Vec3& qd) {
+  const model::Mat3 C = model::C(p, q, qd);
+  nlohmann::json j;
+  j["D"] = mat_json(model::D(p, q));
+  j["C"] = mat_json(C);
+  j["Cqd"] = vec_json(C * qd);
+  j["g"] = vec_json(model::g(p, q));
+  j["M"] = mat_json(model::M(p, q));
+  j["N"] = mat_json(model::N(p, q, qd));
+  j["W"] = vec_json(model::W(p, q));
+  return j;
+}
+
+int run(int argc, char** argv) {
+  CLI::App app{"Print the robot + motor model terms D, C, C qd, g, M, N, W (eqs. 1-5) at one state as JSON."};
+  std::string robot, q_text, qd_text, scale_text = "1";
+  app.add_option("--robot", robot, "robot TOML file (e.g. gains/robot/paper-arm.toml)")->required();
+  app.add_option("--q", q_text, "joint angles [rad]: a,b,c")->required();
+  app.add_option("--qd", qd_text, "joint velocities [rad/s]: a,b,c")->required();
+  app.add_option("--scale", scale_text, "parameter scale: 1 = true model, 0.95 = nominal (DESIGN item 8)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "repetita-model: " << e.what() << "\n";
+    return 2;
+  }
+  try {
+    const model::Vec3 q = parse_vec3(q_text, "--q");
+    const model::Vec3 qd = parse_vec3(qd_text, "--qd");
+    const double scale = parse_scale(scale_text, "--scale");
+    const model::RobotParams p = model::load_robot(robot).nominal(scale);
+    std::cout << model_terms(p, q, qd).dump(2) << "\n";
+  } catch (const ArgumentError& e) {
+    std::cerr << "repetita-model: " << e.what() << "\n";
+    return 2;
+  } catch (const config::ConfigError& e) {
+    std::cerr << e.what() << "\n";
+    return 2;
+  }
+  return 0;
+}
+
+}  // namespace repetita::model_cli
