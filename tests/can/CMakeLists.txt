@@ -30,12 +30,12 @@ add_test(NAME can.with_vcan_status
                  ${WITH_VCAN})
 set_tests_properties(can.with_vcan_status PROPERTIES LABELS "hil;can" TIMEOUT 150
                      PASS_REGULAR_EXPRESSION "vcan1:.*with-vcan exit status 7")
-# --timeout kills the whole instance and reports 124.
+# --timeout kills the whole instance (no process of it is left) and reports 124.
 add_test(NAME can.with_vcan_timeout
-         COMMAND sh -c "\"$0\" --timeout 12 sleep 100; s=$?; echo with-vcan exit status $s; test $s -eq 124"
+         COMMAND sh -c "\"$0\" --timeout 12 sleep 100 & p=$!; wait $p; s=$?; sleep 1; n=$(ps -eo args | grep -c \"[u]mid=wv$p-\"); echo with-vcan exit status $s, $n processes left; test $s -eq 124 && test $n -eq 0"
                  ${WITH_VCAN})
 set_tests_properties(can.with_vcan_timeout PROPERTIES LABELS "hil;can" TIMEOUT 60
-                     PASS_REGULAR_EXPRESSION "with-vcan exit status 124")
+                     PASS_REGULAR_EXPRESSION "with-vcan exit status 124, 0 processes left")
 
 # SocketCAN transport over a real vcan0, through tools/with-vcan (UML here).
 add_executable(test_can_transport test_transport.cpp)
@@ -43,3 +43,9 @@ target_link_libraries(test_can_transport PRIVATE repetita_socketcan repetita_cat
 repetita_warnings(test_can_transport)
 add_test(NAME can.transport COMMAND ${WITH_VCAN} --timeout 240 $<TARGET_FILE:test_can_transport> --use-colour no)
 set_tests_properties(can.transport PROPERTIES LABELS "hil;can" TIMEOUT 270)
+
+# Benchmark (not a test): vcan0 round trip; run it through tools/with-vcan.
+find_package(Threads REQUIRED)
+add_executable(bench_can_roundtrip bench_can_roundtrip.cpp)
+target_link_libraries(bench_can_roundtrip PRIVATE repetita_socketcan benchmark::benchmark Threads::Threads)
+repetita_warnings(bench_can_roundtrip)

@@ -240,3 +240,12 @@ TEST_CASE("signal table: fields fit their frames and do not overlap", "[can][cod
   CHECK(kPositionRadPerCount < 2.5e-8);
   CHECK(40.0 / kVoltagePerStep < 32767.0);
 }
+
+TEST_CASE("bus load per tick is the figure docs/protocol.md gives", "[can][codec]") {
+  CHECK(worst_case_frame_bits(0) == 55);   // 47 + floor(33 / 4)
+  CHECK(worst_case_frame_bits(1) == 65);   // SYNC
+  CHECK(worst_case_frame_bits(3) == 85);   // voltage command
+  CHECK(worst_case_frame_bits(8) == 135);  // feedback
+  // 65 + 3 * (135 + 85) = 725 bits = 725 us at 1 Mbit/s: 72.5 % of a 1 ms tick.
+  CHECK(tick_bits_worst_case() == 725);
+}

@@ -230,6 +230,21 @@ constexpr bool classify(std::uint32_t id, MessageKind& kind, std::uint8_t& node)
   return true;
 }
 
+// ---- bus load ----------------------------------------------------------------------------
+// Bits on the wire of a classic data frame with an 11-bit id and `len` data bytes,
+// with worst-case bit stuffing: 47 fixed bits (SOF, id, RTR, IDE, r0, DLC, CRC, delimiters,
+// ACK, EOF, 3-bit interframe space) + 8 len, plus one stuff bit per 4 bits of the 34 + 8 len
+// stuffed bits (SOF .. CRC) after the first.
+constexpr unsigned worst_case_frame_bits(std::uint8_t len) noexcept {
+  return 47u + 8u * len + (34u + 8u * len - 1u) / 4u;
+}
+// One control tick: SYNC, one feedback (TPDO1) per drive, one command (RPDO1) per drive.
+constexpr unsigned tick_bits_worst_case() noexcept {
+  return worst_case_frame_bits(layout(MessageKind::kSync).length) +
+         kJointCount * (worst_case_frame_bits(layout(MessageKind::kFeedback).length) +
+                        worst_case_frame_bits(layout(MessageKind::kCommand).length));
+}
+
 // ---- typed messages ----------------------------------------------------------------------
 struct NmtCommand {
   NmtCommandSpecifier command;
