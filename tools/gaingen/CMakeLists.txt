@@ -13,4 +13,12 @@ target_link_libraries(repetita_gaingen
   PRIVATE nlohmann_json::nlohmann_json)
 repetita_warnings(repetita_gaingen)
 
-# The CLI and the benchmark follow once the robot model (repetita::model) is implemented.
+add_executable(repetita-gaingen src/main.cpp)
+target_link_libraries(repetita-gaingen PRIVATE repetita_gaingen CLI11::CLI11)
+repetita_warnings(repetita-gaingen)
+
+add_executable(repetita-bench-gaingen bench/bench_gaingen.cpp)
+target_link_libraries(repetita-bench-gaingen PRIVATE repetita_gaingen benchmark::benchmark_main)
+target_compile_definitions(repetita-bench-gaingen PRIVATE
+  REPETITA_GAINS_DIR="${PROJECT_SOURCE_DIR}/gains")
+repetita_warnings(repetita-bench-gaingen)

@@ -117,6 +117,11 @@ ControllerConfig load_controller_config(const std::string& path) {
     std::filesystem::path p(robot_rel);
     if (p.is_relative()) p = std::filesystem::path(path).parent_path() / p;
     cfg.robot_file = p.lexically_normal().string();
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(cfg.robot_file, ec)) {
+      nominal.fail("robot", "an existing robot file (relative to the config's directory)",
+                   "\"" + robot_rel + "\" (" + cfg.robot_file + " does not exist)");
+    }
   }
   cfg.nominal_scale = nominal.positive("scale");
 

@@ -1,0 +1,196 @@
+// Every kind of bad controller configuration is rejected with one line naming the file,
+// the key and what was expected: load/generate throw ConfigError, the CLI exits 2.
+#include "repetita/gaingen/generate.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+using namespace repetita::gaingen;
+namespace fs = std::filesystem;
+
+namespace {
+
+// A valid small configuration (N = 200); each case edits one piece of it.
+std::string base() {
+  return std::string("sigma_s = 0.01\n"
+                     "v_max_v = 40.0\n"
+                     "[nominal]\n"
+                     "robot = \"") +
+         REPETITA_GAINS_DIR "/robot/paper-arm.toml" +
+         "\"\n"
+         "scale = 0.95\n"
+         "[trajectory]\n"
+         "period_s = 2.0\n"
+         "amplitude_rad = [0.3, 0.2, 0.1]\n"
+         "omega_radps = [3.141592653589793, 3.141592653589793, 6.283185307179586]\n"
+         "[lqr]\n"
+         "riccati = \"paper-forward\"\n"
+         "Q_diag = [1e8, 1e8, 1e8, 1e8, 1e8, 1e8]\n"
+         "R_diag = [10.0, 10.0, 10.0]\n"
+         "[table]\n"
+         "stride = 4\n"
+         "interpolation = \"linear\"\n";
+}
+
+std::string replace(std::string s, const std::string& from, const std::string& to) {
+  const auto at = s.find(from);
+  REQUIRE(at != std::string::npos);
+  return s.replace(at, from.size(), to);
+}
+
+std::string write_case(const std::string& name, const std::string& text) {
+  const fs::path dir = fs::path(REPETITA_TEST_TMP) / "gaingen_bad_input";
+  fs::create_directories(dir);
+  const fs::path p = dir / (name + ".toml");
+  std::ofstream(p) << text;
+  return p.string();
+}
+
+struct Case {
+  const char* name;
+  std::string text;
+  const char* key;        // the key the message must name
+  const char* expected;   // a fragment of what the message says was expected
+};
+
+std::vector<Case> cases() {
+  const std::string b = base();
+  return {
+      {"missing_sigma", replace(b, "sigma_s = 0.01\n", ""), "sigma_s", "missing key"},
+      {"missing_riccati", replace(b, "riccati = \"paper-forward\"\n", ""), "lqr.riccati", "missing key"},
+      {"missing_table", replace(b, "[table]\nstride = 4\ninterpolation = \"linear\"\n", ""), "table", "missing key"},
+      {"unknown_key", replace(b, "v_max_v", "v_maxv"), "v_maxv", "unknown key"},
+      {"Q_asymmetric",
+       replace(b, "Q_diag = [1e8, 1e8, 1e8, 1e8, 1e8, 1e8]",
+               "Q = [[1e8,1,0,0,0,0],[0,1e8,0,0,0,0],[0,0,1e8,0,0,0],[0,0,0,1e8,0,0],[0,0,0,0,1e8,0],[0,0,0,0,0,1e8]]"),
+       "lqr.Q", "symmetric"},
+      {"Q_not_psd", replace(b, "Q_diag = [1e8, 1e8, 1e8, 1e8, 1e8, 1e8]", "Q_diag = [1e8, 1e8, -1.0, 1e8, 1e8, 1e8]"),
+       "lqr.Q", "positive semi-definite"},
+      {"Q_both", replace(b, "Q_diag = [1e8, 1e8, 1e8, 1e8, 1e8, 1e8]", "Q_diag = [1, 1, 1, 1, 1, 1]\nQ = 1"), "lqr.Q",
+       "exactly one of"},
+      {"Q_short", replace(b, "Q_diag = [1e8, 1e8, 1e8, 1e8, 1e8, 1e8]", "Q_diag = [1e8, 1e8]"), "lqr.Q_diag",
+       "an array of 6"},
+      {"R_singular", replace(b, "R_diag = [10.0, 10.0, 10.0]", "R_diag = [10.0, 0.0, 10.0]"), "lqr.R",
+       "positive definite"},
+      {"R_asymmetric", replace(b, "R_diag = [10.0, 10.0, 10.0]", "R = [[10, 1, 0], [0, 10, 0], [0, 0, 10]]"), "lqr.R",
+       "symmetric"},
+      {"period_not_whole", replace(b, "period_s = 2.0", "period_s = 2.005"), "trajectory.period_s",
+       "a whole number"},
+      {"stride_not_divisor", replace(b, "stride = 4", "stride = 7"), "table.stride", "a divisor of n_steps = 200"},
+      {"unknown_riccati", replace(b, "\"paper-forward\"", "\"backward\""), "lqr.riccati", "one of \"paper-forward\""},
+      {"unknown_interpolation", replace(b, "\"linear\"", "\"cubic\""), "table.interpolation", "one of"},
+      {"omega_not_periodic", replace(b, "6.283185307179586]", "6.0]"), "trajectory.omega_radps", "whole number"},
+      {"v_max_exceeded", replace(b, "v_max_v = 40.0", "v_max_v = 3.0"), "trajectory", "|V_d| <= v_max_v"},
+      {"robot_missing", replace(b, "paper-arm.toml", "no-such-arm.toml"), "nominal.robot", "an existing robot file"},
+      {"scale_negative", replace(b, "scale = 0.95", "scale = -0.95"), "nominal.scale", "> 0"},
+      {"syntax", replace(b, "stride = 4", "stride = = 4"), "", ""},
+  };
+}
+
+}  // namespace
+
+TEST_CASE("Bad controller configurations throw ConfigError naming file and key", "[gaingen][bad-input]") {
+  REQUIRE_NOTHROW(generate(load_controller_config(write_case("valid", base()))));
+  for (const Case& c : cases()) {
+    const std::string path = write_case(c.name, c.text);
+    INFO(c.name);
+    try {
+      generate(load_controller_config(path));
+      FAIL("accepted: " << c.name);
+    } catch (const ConfigError& e) {
+      const std::string msg = e.what();
+      INFO(msg);
+      CHECK(msg.rfind(path, 0) == 0);  // starts with the file
+      CHECK(msg.find(c.key) != std::string::npos);
+      CHECK(msg.find(c.expected) != std::string::npos);
+      CHECK(msg.find('\n') == std::string::npos);
+    }
+  }
+}
+
+TEST_CASE("The V_d check says at which t and on which joint", "[gaingen][bad-input]") {
+  const std::string path = write_case("v_max_where", replace(base(), "v_max_v = 40.0", "v_max_v = 3.0"));
+  try {
+    generate(load_controller_config(path));
+    FAIL("accepted");
+  } catch (const ConfigError& e) {
+    const std::string msg = e.what();
+    INFO(msg);
+    CHECK(msg.find(" at t = ") != std::string::npos);
+    CHECK(msg.find(" on joint ") != std::string::npos);
+  }
+}
+
+TEST_CASE("The CLI exits 2 with one line on stderr for every bad configuration", "[gaingen][bad-input][cli]") {
+  const fs::path dir = fs::path(REPETITA_TEST_TMP) / "gaingen_bad_input";
+  for (const Case& c : cases()) {
+    const std::string path = write_case(c.name, c.text);
+    const std::string err = (dir / (std::string(c.name) + ".err")).string();
+    const std::string out = (dir / (std::string(c.name) + ".cpp")).string();
+    fs::remove(out);
+    const std::string cmd = std::string("'") + REPETITA_GAINGEN_EXE + "' --config '" + path + "' --out '" + out +
+                            "' 2> '" + err + "'";
+    const int status = std::system(cmd.c_str());
+    INFO(c.name);
+    REQUIRE(WIFEXITED(status));
+    CHECK(WEXITSTATUS(status) == 2);
+    CHECK_FALSE(fs::exists(out));
+    std::ifstream f(err);
+    std::stringstream ss;
+    ss << f.rdbuf();
+    const std::string msg = ss.str();
+    INFO(msg);
+    CHECK(msg.rfind(path, 0) == 0);
+    CHECK(msg.find(c.key) != std::string::npos);
+    CHECK(std::count(msg.begin(), msg.end(), '\n') == 1);
+  }
+  // Usage errors exit 2 as well.
+  const int status = std::system((std::string("'") + REPETITA_GAINGEN_EXE + "' --out x.cpp 2>/dev/null").c_str());
+  REQUIRE(WIFEXITED(status));
+  CHECK(WEXITSTATUS(status) == 2);
+}
+
+TEST_CASE("The CLI writes source, header, report, CSV and depfile; two runs give the same bytes",
+          "[gaingen][cli]") {
+  const fs::path dir = fs::path(REPETITA_TEST_TMP) / "gaingen_cli";
+  fs::create_directories(dir);
+  const std::string cfg = REPETITA_TEST_DATA "/small.toml";
+  auto run = [&](const std::string& tag) {
+    const std::string cmd = std::string("'") + REPETITA_GAINGEN_EXE + "' --config '" + cfg + "' --out '" +
+                            (dir / (tag + ".cpp")).string() + "' --header '" + (dir / (tag + ".hpp")).string() +
+                            "' --report '" + (dir / (tag + ".json")).string() + "' --dump-csv '" +
+                            (dir / (tag + ".csv")).string() + "' --depfile '" + (dir / (tag + ".d")).string() + "'";
+    return std::system(cmd.c_str());
+  };
+  auto slurp = [](const fs::path& p) {
+    std::ifstream f(p, std::ios::binary);
+    std::stringstream ss;
+    ss << f.rdbuf();
+    return ss.str();
+  };
+  REQUIRE(run("a") == 0);
+  REQUIRE(run("b") == 0);
+  const std::string a = slurp(dir / "a.cpp");
+  CHECK(a.size() > 1000u);
+  CHECK(a == slurp(dir / "b.cpp"));
+  CHECK(a.find("extern const repetita::fw::GainTable small = ") != std::string::npos);
+  CHECK(slurp(dir / "a.hpp").find("extern const repetita::fw::GainTable small;") != std::string::npos);
+  const std::string json = slurp(dir / "a.json");
+  for (const char* key : {"\"n_steps\"", "\"stride\"", "\"sigma_s\"", "\"bytes\"", "\"generation_s\"", "\"riccati\"",
+                          "\"periodicity_residual\"", "\"max_step_spectral_radius\"", "\"monodromy_spectral_radius\"",
+                          "\"max_rel_interp_error\"", "\"max_interp_error_V_d_v\""}) {
+    CHECK(json.find(key) != std::string::npos);
+  }
+  const std::string csv = slurp(dir / "a.csv");
+  CHECK(std::count(csv.begin(), csv.end(), '\n') == 201);  // header + N rows
+  const std::string dep = slurp(dir / "a.d");
+  CHECK(dep.find("small.toml") != std::string::npos);
+  CHECK(dep.find("paper-arm.toml") != std::string::npos);
+}

@@ -1,0 +1,90 @@
+// repetita-gaingen: controller configuration (TOML) -> gain table as C++ source.
+//   repetita-gaingen --config gains/paper-95.toml --out paper_95.cpp
+//       [--header include/repetita/tables/paper_95.hpp] [--symbol paper_95]
+//       [--report paper_95.json] [--dump-csv paper_95.csv] [--depfile paper_95.d]
+// Exit status: 0 ok, 2 bad configuration or usage (one line on stderr), 1 I/O error.
+#include "repetita/gaingen/config.hpp"
+#include "repetita/gaingen/emit.hpp"
+#include "repetita/gaingen/generate.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <stdexcept>
+
+namespace {
+
+// Writes via a temporary file and a rename, so a failed run never leaves a half file
+// that a build system would take as up to date.
+void write_file(const std::string& path, const std::string& text) {
+  const std::filesystem::path p(path);
+  if (p.has_parent_path()) std::filesystem::create_directories(p.parent_path());
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    f << text;
+    f.close();
+    if (!f) throw std::runtime_error(tmp + ": cannot write");
+  }
+  std::filesystem::rename(tmp, p);
+}
+
+std::string depfile_escape(const std::string& path) {
+  std::string s;
+  for (char c : path) {
+    if (c == ' ' || c == '#') s += '\\';
+    if (c == '$') s += '$';
+    s += c;
+  }
+  return s;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"repetita-gaingen: DLQ gain table (eqs. 10, 16, 34-35) from a controller configuration"};
+  std::string config_path, out_path, header_path, symbol, report_path, csv_path, depfile_path;
+  app.add_option("--config", config_path, "controller configuration (gains/*.toml)")->required();
+  app.add_option("--out", out_path, "C++ source to write")->required();
+  app.add_option("--header", header_path, "header declaring the table symbol (repetita/tables/<symbol>.hpp)");
+  app.add_option("--symbol", symbol, "C++ name of the table in namespace repetita::tables (default: from the file name)");
+  app.add_option("--report", report_path, "JSON report to write");
+  app.add_option("--dump-csv", csv_path, "CSV to write: one row per step k with t, K_k (18, row-major), V_d,k (3)");
+  app.add_option("--depfile", depfile_path, "Makefile-style dependency file (outputs: config, robot file)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);
+    std::cerr << "repetita-gaingen: " << e.what() << " (see --help)\n";
+    return 2;
+  }
+
+  try {
+    const repetita::gaingen::ControllerConfig cfg = repetita::gaingen::load_controller_config(config_path);
+    const repetita::gaingen::GeneratedTable table = repetita::gaingen::generate(cfg);
+    if (symbol.empty()) symbol = repetita::gaingen::symbol_from_name(cfg.name);
+    const std::string config_name = std::filesystem::path(config_path).filename().string();
+    write_file(out_path, repetita::gaingen::emit_source(table, symbol, config_name));
+    if (!header_path.empty()) write_file(header_path, repetita::gaingen::emit_header(symbol));
+    if (!report_path.empty()) write_file(report_path, repetita::gaingen::report_json(table));
+    if (!csv_path.empty()) write_file(csv_path, repetita::gaingen::dump_csv(table));
+    if (!depfile_path.empty()) {
+      namespace fs = std::filesystem;
+      std::string d = depfile_escape(fs::absolute(out_path).lexically_normal().string()) + ":";
+      for (const std::string& in : {config_path, cfg.robot_file}) {
+        d += " " + depfile_escape(fs::absolute(in).lexically_normal().string());
+      }
+      write_file(depfile_path, d + "\n");
+    }
+  } catch (const repetita::config::ConfigError& e) {
+    std::cerr << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "repetita-gaingen: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
