@@ -41,8 +41,14 @@ set_tests_properties(can.with_vcan_timeout PROPERTIES LABELS "hil;can" TIMEOUT 6
 add_executable(test_can_transport test_transport.cpp)
 target_link_libraries(test_can_transport PRIVATE repetita_socketcan repetita_catch_main)
 repetita_warnings(test_can_transport)
-add_test(NAME can.transport COMMAND ${WITH_VCAN} --timeout 240 $<TARGET_FILE:test_can_transport> --use-colour no)
-set_tests_properties(can.transport PROPERTIES LABELS "hil;can" TIMEOUT 270)
+# ASan cannot run inside User-Mode Linux (its shadow memory does not fit in the guest's
+# address space): sanitizer builds run this test only on hosts with CAN, else skip (77).
+if(REPETITA_SANITIZE)
+  set(WITH_VCAN_FLAGS --native-only)
+endif()
+add_test(NAME can.transport
+         COMMAND ${WITH_VCAN} ${WITH_VCAN_FLAGS} --timeout 240 $<TARGET_FILE:test_can_transport> --use-colour no)
+set_tests_properties(can.transport PROPERTIES LABELS "hil;can" TIMEOUT 270 SKIP_RETURN_CODE 77)
 
 # Benchmark (not a test): vcan0 round trip; run it through tools/with-vcan.
 find_package(Threads REQUIRED)

@@ -19,7 +19,7 @@ CanFrame frame(std::uint32_t id, std::vector<std::uint8_t> d) {
   CanFrame f{};
   f.id = id;
   f.len = static_cast<std::uint8_t>(d.size());
-  std::memcpy(f.data, d.data(), d.size());
+  if (!d.empty()) std::memcpy(f.data, d.data(), d.size());
   return f;
 }
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
