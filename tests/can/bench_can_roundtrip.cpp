@@ -4,8 +4,10 @@
 // (under User-Mode Linux here: figures are for functional testing, not real-time claims.)
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <atomic>
 #include <thread>
+#include <vector>
 
 #include "repetita/can/socketcan.hpp"
 
@@ -37,16 +39,26 @@ static void BM_VcanRoundTrip(benchmark::State& state) {
   out.len = 1;
   CanFrame in{};
   std::uint64_t lost = 0;
+  std::vector<double> rtt_us;
+  rtt_us.reserve(static_cast<std::size_t>(state.max_iterations));
   for (auto _ : state) {
     out.data[0] = static_cast<std::uint8_t>(out.data[0] + 1);
+    const std::uint64_t t0 = monotonic_now_ns();
     main_sock.send(out);
-    if (main_sock.receive(in, monotonic_now_ns() + 100000000) != Status::kOk) ++lost;
+    if (main_sock.receive(in, t0 + 100000000) != Status::kOk) ++lost;
+    rtt_us.push_back(static_cast<double>(monotonic_now_ns() - t0) * 1e-3);
   }
   stop = true;
   echo.join();
   state.counters["lost"] = static_cast<double>(lost);
+  if (!rtt_us.empty()) {
+    std::sort(rtt_us.begin(), rtt_us.end());
+    const auto at = [&](double q) { return rtt_us[static_cast<std::size_t>(q * static_cast<double>(rtt_us.size() - 1))]; };
+    state.counters["p50_us"] = at(0.5);
+    state.counters["p99_us"] = at(0.99);
+    state.counters["max_us"] = rtt_us.back();
+  }
 }
-BENCHMARK(BM_VcanRoundTrip)->UseRealTime()->Unit(benchmark::kMicrosecond)->Repetitions(3)
-    ->ReportAggregatesOnly(false);
+BENCHMARK(BM_VcanRoundTrip)->UseRealTime()->Unit(benchmark::kMicrosecond)->Iterations(2000);
 
 BENCHMARK_MAIN();

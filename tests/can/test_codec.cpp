@@ -249,3 +249,40 @@ TEST_CASE("bus load per tick is the figure docs/protocol.md gives", "[can][codec
   // 65 + 3 * (135 + 85) = 725 bits = 725 us at 1 Mbit/s: 72.5 % of a 1 ms tick.
   CHECK(tick_bits_worst_case() == 725);
 }
+
+#include "repetita/can/loopback.hpp"
+#include "repetita/hal/can_io.hpp"
+
+TEST_CASE("loopback bus: in-process CanIo for SIL through the codec", "[can][loopback]") {
+  using Bus = LoopbackBus<3, 4>;
+  static_assert(repetita::hal::is_can_io<Bus::Port>::value, "ports model CanIo");
+  Bus bus;
+  auto& ctrl = bus.port(0);
+  auto& drive = bus.port(1);
+  auto& monitor = bus.port(2);
+  CanFrame f{};
+  REQUIRE(encode(Sync{9}, f));
+  REQUIRE(ctrl.send(f) == repetita::hal::Status::kOk);
+  CHECK(ctrl.pending() == 0);  // the sender does not hear itself
+  CHECK(monitor.pending() == 1);
+  CanFrame got{};
+  REQUIRE(drive.receive(got, 0) == repetita::hal::Status::kOk);
+  Sync s{};
+  REQUIRE(decode(got, s));
+  CHECK(s.counter == 9);
+  CHECK(drive.receive(got, 0) == repetita::hal::Status::kTimeout);
+
+  // FIFO order and overflow counting.
+  for (std::uint8_t c = 1; c <= 6; ++c) {
+    REQUIRE(encode(Sync{c}, f));
+    ctrl.send(f);
+  }
+  CHECK(drive.dropped() == 2);
+  CHECK(monitor.dropped() == 3);  // it still held the first SYNC
+  for (std::uint8_t c = 1; c <= 4; ++c) {
+    REQUIRE(drive.receive(got, 0) == repetita::hal::Status::kOk);
+    CHECK(got.data[0] == c);
+  }
+  f.len = 9;
+  CHECK(ctrl.send(f) == repetita::hal::Status::kError);
+}
