@@ -5,12 +5,14 @@
 //   fault       load from unmapped memory (BusFault)      -> 3, FAULT report
 //   stack       unbounded recursion through the stack     -> 3: the stack sits at the
 //               bottom of RAM, so it overflows into unmapped memory and faults
+//   calib       prints the SysTick calibration (run it under -icount)      -> 0
 #undef NDEBUG  // this file tests the assertion path, in every build type
 #include <cassert>
 #include <cstdint>
 #include <cstring>
 
 #include "repetita/mcu/board.hpp"
+#include "repetita/mcu/cost.hpp"
 #include "repetita/mcu/semihosting.hpp"
 #include "repetita/mcu/writer.hpp"
 
@@ -74,6 +76,12 @@ int main() {
     out.str("probe: recursion returned ").u32(recurse(0)).nl();
     return repetita::mcu::kExitFailure;
   }
-  out.str("probe: unknown case; expected exit N | assert | fault | stack").nl();
+  if (starts_with(what, "calib")) {
+    const auto c = repetita::mcu::cost::calibrate();
+    out.str("probe: calib empty_counts=").u32(c.empty_counts).str(" loop_insns=").u32(c.loop_insns);
+    out.str(" loop_counts=").u32(c.loop_counts).nl();
+    return c.loop_counts > 0u ? repetita::mcu::kExitOk : repetita::mcu::kExitFailure;
+  }
+  out.str("probe: unknown case; expected exit N | assert | fault | stack | calib").nl();
   return repetita::mcu::kExitUsage;
 }

@@ -24,6 +24,19 @@ Writer& Writer::chr(char c) {
   return *this;
 }
 
+Writer& Writer::raw(const char* data, std::size_t n) {
+  while (n > 0) {
+    if (used_ == kCapacity) flush();
+    const std::size_t room = kCapacity - used_;
+    const std::size_t chunk = n < room ? n : room;
+    std::memcpy(buf_ + used_, data, chunk);
+    used_ += chunk;
+    data += chunk;
+    n -= chunk;
+  }
+  return *this;
+}
+
 Writer& Writer::str(const char* s) {
   while (*s != '\0') chr(*s++);
   return *this;

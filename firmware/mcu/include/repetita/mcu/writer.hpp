@@ -18,6 +18,7 @@ class Writer {
 
   Writer& str(const char* s);
   Writer& chr(char c);
+  Writer& raw(const char* data, std::size_t n);  // n bytes as they are
   Writer& u32(std::uint32_t v);
   Writer& i32(std::int32_t v);
   Writer& hex32(std::uint32_t v);  // 8 lower-case hex digits, no prefix

@@ -1,0 +1,120 @@
+// PIL image: the controller core, built for the Cortex-M4F, replays a recorded
+// measurement sequence and writes its commands, for comparison with the host build's
+// (tools/pil: `repetita-pil replay` and `compare`). Runs in QEMU's netduinoplus2.
+//
+//   qemu-system-arm ... -kernel mcu_pil.elf -icount shift=5,align=off,sleep=off
+//       -append "<input.bin> <output.txt> <icount shift>"
+//
+// Files through semihosting (host file system, no flash cost). Each tick() is bracketed
+// by SysTick reads; the counts go on its output line and the calibration into the
+// header, from which `repetita-pil cost` derives instructions per tick.
+#include <cstdint>
+#include <cstring>
+
+#include "repetita/firmware/controller.hpp"
+#include "repetita/mcu/board.hpp"
+#include "repetita/mcu/cost.hpp"
+#include "repetita/mcu/semihosting.hpp"
+#include "repetita/mcu/writer.hpp"
+#include "repetita/pil/format.hpp"
+#include "repetita/tables/paper_95.hpp"
+
+namespace {
+
+namespace fw = repetita::fw;
+namespace mcu = repetita::mcu;
+namespace pil = repetita::pil;
+namespace sh = repetita::mcu::sh;
+
+// Splits the command line in place: words[0] is the image.
+int split(char* s, char** words, int max_words) {
+  int n = 0;
+  while (*s != '\0' && n < max_words) {
+    while (*s == ' ') *s++ = '\0';
+    if (*s == '\0') break;
+    words[n++] = s;
+    while (*s != '\0' && *s != ' ') ++s;
+  }
+  return n;
+}
+
+int fail(const char* what, const char* detail = "") {
+  mcu::Writer out;
+  out.str("pil: ").str(what).str(detail).nl();
+  return mcu::kExitUsage;
+}
+
+constexpr std::size_t kChunk = 64;  // records per semihosting read
+pil::Record g_records[kChunk];      // .bss, not the stack
+fw::Controller g_controller;
+
+}  // namespace
+
+int main() {
+  static char cmdline[512];
+  if (!sh::get_cmdline(cmdline, sizeof cmdline)) return fail("command line too long");
+  char* argv[4] = {};
+  const int argc = split(cmdline, argv, 4);
+  if (argc < 3) return fail("usage: -append \"<input.bin> <output.txt> [icount shift]\"");
+
+  const int in = sh::open(argv[1], sh::Mode::kReadBinary);
+  if (in < 0) return fail("cannot open input ", argv[1]);
+  pil::InputHeader h{};
+  if (sh::read(in, &h, sizeof h) != static_cast<long>(sizeof h) || h.magic != pil::kInputMagic ||
+      h.version != pil::kInputVersion || h.record_bytes != sizeof(pil::Record))
+    return fail("expected a repetita-pil input (magic RPIN, version 1, 40-byte records): ", argv[1]);
+
+  const fw::GainTable& table = repetita::tables::paper_95;
+  if (g_controller.init(table, pil::settings_from(h)) != fw::TableError::kOk) return fail("table rejected by init()");
+  if (h.table_crc32 != table.header->data_crc32) return fail("input was recorded for another table (CRC differs)");
+
+  const int out_handle = sh::open(argv[2], sh::Mode::kWrite);
+  if (out_handle < 0) return fail("cannot open output ", argv[2]);
+  const mcu::cost::Calibration cal = mcu::cost::calibrate();
+  std::uint32_t min_counts = 0xFFFFFFFFu;
+  std::uint32_t max_counts = 0u;
+  std::uint32_t faulted_ticks = 0u;
+  {
+    mcu::Writer out(out_handle);
+    out.str("# repetita-pil side=target table=").str(table.name).str(" table_crc32=").hex32(table.header->data_crc32);
+    out.str(" n=").u32(h.n_records).str(" flags=").u32(h.flags).nl();
+    out.str("# calib_empty_counts=").u32(cal.empty_counts).str(" calib_loop_insns=").u32(cal.loop_insns);
+    out.str(" calib_loop_counts=").u32(cal.loop_counts).str(" icount_shift=").str(argc > 3 ? argv[3] : "?").nl();
+
+    char line[pil::kLineChars];
+    std::uint32_t done = 0;
+    while (done < h.n_records) {
+      const std::uint32_t left = h.n_records - done;
+      const std::size_t want = left < kChunk ? left : kChunk;
+      const long got = sh::read(in, g_records, want * sizeof(pil::Record));
+      if (got != static_cast<long>(want * sizeof(pil::Record))) return fail("input shorter than its header says");
+      for (std::size_t i = 0; i < want; ++i) {
+        const fw::Measurement m = pil::measurement_from(g_records[i]);
+        __asm__ volatile("" ::: "memory");
+        const std::uint32_t before = mcu::systick::now();
+        const fw::Command c = g_controller.tick(m, g_records[i].measured_period_s);
+        const std::uint32_t after = mcu::systick::now();
+        __asm__ volatile("" ::: "memory");
+        const std::uint32_t counts = mcu::systick::elapsed(before, after);
+        if (counts < min_counts) min_counts = counts;
+        if (counts > max_counts) max_counts = counts;
+        if (c.faults != 0u) ++faulted_ticks;
+        pil::format_line(c, line);
+        out.raw(line, sizeof line).str(" ; ").u32(counts).nl();
+      }
+      done += static_cast<std::uint32_t>(want);
+    }
+    if (!out.flush()) return fail("writing the output failed: ", argv[2]);
+  }
+  sh::close(out_handle);
+  sh::close(in);
+
+  const mcu::StackUsage stack = mcu::stack_usage();
+  mcu::Writer log;
+  log.str("pil: ").u32(h.n_records).str(" ticks replayed, ").u32(faulted_ticks).str(" with faults; SysTick counts per tick min ");
+  log.u32(min_counts).str(" max ").u32(max_counts).str(" (calibration ").u32(cal.loop_counts).str(" counts / ");
+  log.u32(cal.loop_insns).str(" instructions)").nl();
+  log.str("pil: stack high-water mark ").u32(static_cast<std::uint32_t>(stack.used_bytes)).str(" B of ");
+  log.u32(static_cast<std::uint32_t>(stack.reserved_bytes)).str(" B").nl();
+  return mcu::kExitOk;
+}
