@@ -127,6 +127,16 @@ TEST_CASE("error frames are counted, not returned; RTR and 29-bit frames are ign
   CHECK(rx.stats().rx_ignored == 2);
   CHECK(rx.stats().rx_frames == 1);
 
+  // The way the HIL tests inject them: cansend with an 8-digit id carrying CAN_ERR_FLAG.
+  if (std::system("cansend vcan0 20000004#0004000000000000") == 0) {
+    REQUIRE(tx.send(make(0x203, 3, 8)) == Status::kOk);
+    REQUIRE(rx.receive(got, monotonic_now_ns() + 1000 * kMs) == Status::kOk);
+    CHECK(rx.stats().rx_error_frames == 3);
+    CHECK(rx.stats().last_error_class == CAN_ERR_CRTL);
+  } else {
+    WARN("cansend (can-utils) not available: cansend injection not checked");
+  }
+
   // With error frames switched off they never reach the socket.
   SocketCanOptions quiet;
   quiet.error_frames = false;
