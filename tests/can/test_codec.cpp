@@ -286,3 +286,19 @@ TEST_CASE("loopback bus: in-process CanIo for SIL through the codec", "[can][loo
   f.len = 9;
   CHECK(ctrl.send(f) == repetita::hal::Status::kError);
 }
+
+TEST_CASE("receive id lists match the message table", "[can][codec]") {
+  const auto c = controller_receive_ids();
+  CHECK(c[0] == 0x181);
+  CHECK(c[2] == 0x183);
+  CHECK(c[3] == 0x701);
+  CHECK(c[8] == 0x083);
+  for (std::uint32_t id : c) {
+    MessageKind k{};
+    std::uint8_t node = 0;
+    REQUIRE(classify(id, k, node));
+    CHECK(is_drive_node(node));
+  }
+  const auto d = drive_receive_ids(2);
+  CHECK(d == std::array<std::uint32_t, 5>{0x000, 0x080, 0x202, 0x710, 0x090});
+}

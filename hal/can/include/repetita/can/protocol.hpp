@@ -9,6 +9,7 @@
 // write their output arguments on success (decode) or write the whole frame (encode).
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 
@@ -228,6 +229,22 @@ constexpr bool classify(std::uint32_t id, MessageKind& kind, std::uint8_t& node)
   kind = k;
   node = n;
   return true;
+}
+
+// ---- who listens to what (for receive filters) ------------------------------------------
+// The controller hears every drive's feedback, heartbeat and EMCY.
+constexpr std::array<std::uint32_t, 3 * kJointCount> controller_receive_ids() noexcept {
+  std::array<std::uint32_t, 3 * kJointCount> ids{};
+  for (std::uint8_t j = 0; j < kJointCount; ++j) {
+    ids[j] = feedback_id(drive_node(j));
+    ids[kJointCount + j] = heartbeat_id(drive_node(j));
+    ids[2 * kJointCount + j] = emcy_id(drive_node(j));
+  }
+  return ids;
+}
+// A drive hears NMT, SYNC, its own command and the controller's heartbeat and EMCY.
+constexpr std::array<std::uint32_t, 5> drive_receive_ids(std::uint8_t node) noexcept {
+  return {kCobNmt, kCobSync, command_id(node), heartbeat_id(kControllerNode), emcy_id(kControllerNode)};
 }
 
 // ---- bus load ----------------------------------------------------------------------------
