@@ -9,6 +9,7 @@
 #   pil.bit_identical   host.txt == target.txt, bit for bit
 #   pil.cost            instructions per tick(): min/median/max, fails over the budget
 #   pil.detects_difference  a 1-ulp input change at one tick must make compare fail
+#   pil.bad_recording, pil.bad_input_image   bad input -> exit 2 with a clear message
 set(REPETITA_PIL_RECORDING "" CACHE FILEPATH
   "Measurement recording to replay (CSV: t_s, q0..q2, qd0..qd2); empty: a synthetic 40 s one")
 set(REPETITA_PIL_DURATION_S 40 CACHE STRING "Length of the synthetic recording (s)")
@@ -47,8 +48,10 @@ set_tests_properties(pil.target_replay PROPERTIES FIXTURES_REQUIRED pil_input FI
 add_test(NAME pil.bit_identical COMMAND ${REPETITA_PIL_TOOL} compare ${dir}/host.txt ${dir}/target.txt)
 set_tests_properties(pil.bit_identical PROPERTIES FIXTURES_REQUIRED "pil_host;pil_target")
 
+# The budget is for optimised code; a Debug image (-O0, live Eigen asserts) takes ~77 000
+# instructions per tick, so there the figures are only reported.
 add_test(NAME pil.cost COMMAND ${REPETITA_PIL_TOOL} cost ${dir}/target.txt
-  --max-insns ${REPETITA_PIL_MAX_INSNS} --json ${dir}/cost.json)
+  --max-insns $<IF:$<CONFIG:Debug>,1e9,${REPETITA_PIL_MAX_INSNS}> --json ${dir}/cost.json)
 set_tests_properties(pil.cost PROPERTIES FIXTURES_REQUIRED pil_target)
 
 # The comparison must be able to fail: one ulp on one input changes the commands.
@@ -60,6 +63,17 @@ add_test(NAME pil.detects_difference COMMAND ${CMAKE_COMMAND}
   -DEXPECT_STATUS=1 "-DEXPECT_OUTPUT=differ; first at tick 20000"
   -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/expect-run.cmake)
 set_tests_properties(pil.detects_difference PROPERTIES FIXTURES_REQUIRED "pil_perturbed;pil_target")
+
+# Bad input: one line naming the file (and line) and what was expected, exit 2.
+file(WRITE ${dir}/bad-recording.csv "t_s,q0_rad,q1_rad,q2_rad,qd0_radps,qd1_radps,qd2_radps\n0,1,1,1,0,0,0\n0.001,1,1,x,0,0,0\n")
+add_test(NAME pil.bad_recording COMMAND ${CMAKE_COMMAND}
+  "-DCOMMAND=${REPETITA_PIL_TOOL}|pack|--csv|${dir}/bad-recording.csv|--out|${dir}/bad-input.bin"
+  -DEXPECT_STATUS=2 "-DEXPECT_OUTPUT=bad-recording.csv:3: expected 7 finite numbers"
+  -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/expect-run.cmake)
+set(cmd ${CMAKE_CROSSCOMPILING_EMULATOR} $<TARGET_FILE:mcu_pil> -append "${dir}/bad-recording.csv ${dir}/unused.txt")
+list(JOIN cmd "|" cmd)
+add_test(NAME pil.bad_input_image COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${cmd}" -DEXPECT_STATUS=2
+  "-DEXPECT_OUTPUT=pil: expected a repetita-pil input" -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/expect-run.cmake)
 
 get_property(_pil_tests DIRECTORY PROPERTY TESTS)
 foreach(t IN LISTS _pil_tests)
