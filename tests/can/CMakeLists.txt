@@ -38,16 +38,24 @@ set_tests_properties(can.with_vcan_timeout PROPERTIES LABELS "hil;can" TIMEOUT 6
                      PASS_REGULAR_EXPRESSION "with-vcan exit status 124, 0 processes left")
 
 # SocketCAN transport over a real vcan0, through tools/with-vcan (UML here).
-add_executable(test_can_transport test_transport.cpp)
-target_link_libraries(test_can_transport PRIVATE repetita_socketcan repetita_catch_main)
-repetita_warnings(test_can_transport)
 # ASan cannot run inside User-Mode Linux (its shadow memory does not fit in the guest's
-# address space): sanitizer builds run this test only on hosts with CAN, else skip (77).
+# address space), so sanitizer builds make this binary with UBSan only, from sources,
+# and it still runs in UML.
 if(REPETITA_SANITIZE)
-  set(WITH_VCAN_FLAGS --native-only)
+  add_executable(test_can_transport test_transport.cpp ${PROJECT_SOURCE_DIR}/hal/can/src/socketcan.cpp
+                                    ${PROJECT_SOURCE_DIR}/tests/catch_main.cpp)
+  set_target_properties(test_can_transport PROPERTIES
+    COMPILE_OPTIONS "-fsanitize=undefined;-fno-sanitize-recover=all;-fno-omit-frame-pointer"
+    LINK_OPTIONS "-fsanitize=undefined")
+  target_include_directories(test_can_transport PRIVATE ${PROJECT_SOURCE_DIR}/hal/can/include)
+  target_link_libraries(test_can_transport PRIVATE repetita_hal_interfaces Catch2::Catch2)
+else()
+  add_executable(test_can_transport test_transport.cpp)
+  target_link_libraries(test_can_transport PRIVATE repetita_socketcan repetita_catch_main)
 endif()
+repetita_warnings(test_can_transport)
 add_test(NAME can.transport
-         COMMAND ${WITH_VCAN} ${WITH_VCAN_FLAGS} --timeout 240 $<TARGET_FILE:test_can_transport> --use-colour no)
+         COMMAND ${WITH_VCAN} --timeout 240 $<TARGET_FILE:test_can_transport> --use-colour no)
 set_tests_properties(can.transport PROPERTIES LABELS "hil;can" TIMEOUT 270 SKIP_RETURN_CODE 77)
 
 # Benchmark (not a test): vcan0 round trip; run it through tools/with-vcan.
