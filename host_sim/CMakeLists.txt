@@ -8,6 +8,10 @@ add_library(repetita::model ALIAS repetita_model)
 target_include_directories(repetita_model PUBLIC model/include)
 target_link_libraries(repetita_model PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus)
 repetita_warnings(repetita_model)
+# Eigen numerics at -O0 are 10-50x slower; in Debug (the ASan+UBSan preset) use -O1,
+# which keeps debug info, Eigen's asserts and the sanitizers (ASan recommends -O1).
+set(REPETITA_DEBUG_O1 $<$<CONFIG:Debug>:-O1>)
+target_compile_options(repetita_model PRIVATE ${REPETITA_DEBUG_O1})
 
 # The true plant (repetita::sim): true parameters, motors, disturbance, measurement.
 add_library(repetita_plant plant/src/plant.cpp)
@@ -15,3 +19,10 @@ add_library(repetita::plant ALIAS repetita_plant)
 target_include_directories(repetita_plant PUBLIC plant/include)
 target_link_libraries(repetita_plant PUBLIC repetita::model)
 repetita_warnings(repetita_plant)
+target_compile_options(repetita_plant PRIVATE ${REPETITA_DEBUG_O1})
+
+# Scenarios (gains/sim*.toml): read by the SIL runner and the robot-sim process.
+add_library(repetita_scenario scenario/src/scenario.cpp)
+target_include_directories(repetita_scenario PUBLIC scenario/include)
+target_link_libraries(repetita_scenario PUBLIC repetita::model)
+repetita_warnings(repetita_scenario)

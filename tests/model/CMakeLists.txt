@@ -17,4 +17,6 @@ target_compile_definitions(repetita_model_tests PRIVATE
   REPETITA_MODEL_CLI="$<TARGET_FILE:repetita-model>")
 add_dependencies(repetita_model_tests repetita-model)
 repetita_warnings(repetita_model_tests)
+# The integration tests (100k RK4 steps) stay a few seconds under ASan Debug.
+target_compile_options(repetita_model_tests PRIVATE $<$<CONFIG:Debug>:-O1>)
 catch_discover_tests(repetita_model_tests TEST_PREFIX "model:")

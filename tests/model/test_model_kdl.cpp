@@ -97,6 +97,10 @@ KdlErrors compare_with_kdl(const RobotParams& p, std::mt19937_64& rng, int state
     worst.D = std::max(worst.D, rel_err(model::D(p, q), Dk));
     worst.Cqd = std::max(worst.Cqd, rel_err(model::C(p, q, qd) * qd, vec(cor)));
     worst.g = std::max(worst.g, rel_err(model::g(p, q), vec(grav)));
+    const model::RigidBodyTerms rb = model::rigid_body_terms(p, q, qd);
+    REQUIRE((rb.D - model::D(p, q)).norm() == 0.0);
+    REQUIRE((rb.C - model::C(p, q, qd)).norm() == 0.0);
+    REQUIRE((rb.g - model::g(p, q)).norm() == 0.0);
   }
   return worst;
 }
@@ -180,7 +184,8 @@ TEST_CASE("free motion of the arm conserves kinetic energy (RK4, 0.1 ms, 10 s)",
     const Vec3 q = x.head<3>(), qd = x.tail<3>();
     State dx;
     dx.head<3>() = qd;
-    dx.tail<3>() = model::D(p, q).ldlt().solve(-model::C(p, q, qd) * qd);
+    const model::RigidBodyTerms rb = model::rigid_body_terms(p, q, qd);
+    dx.tail<3>() = rb.D.ldlt().solve(-rb.C * qd);
     return dx;
   };
   const auto energy = [&p](const State& x) {

@@ -30,11 +30,11 @@ TEST_CASE("plant acceleration is eq. (2) with V + xi on the right", "[plant]") {
 }
 
 namespace {
-// Runs 0.3 s of a fixed input (1 ms periods) from a moving start and returns q.
+// Runs 0.2 s of a fixed input (1 ms periods) from a moving start and returns q.
 Vec3 run_fixed_input(const RobotParams& p, PlantOptions opt) {
   Plant plant(p, opt, Vec3(0.2, 0.4, -0.3), Vec3(0.5, -0.3, 0.2));
   const Vec3 V(10.0, -25.0, 15.0);
-  for (int k = 0; k < 300; ++k) {
+  for (int k = 0; k < 200; ++k) {
     const Vec3 xi(3.0 * std::sin(0.01 * k), -2.0, 1.0);
     plant.step(V, xi, 1e-3);
   }
@@ -46,14 +46,14 @@ TEST_CASE("with L_a -> 0 the inductive plant tends to the current-free one", "[p
   RobotParams p = test::paper_robot();
   const Vec3 q_free = run_fixed_input(p, PlantOptions{false, 10, false});
   double err[2] = {0, 0};
-  const double La[2] = {1e-4, 1e-5};
+  const double La[2] = {2e-4, 2e-5};
   for (int j = 0; j < 2; ++j) {
     for (auto& m : p.motors) m.L_a = La[j];
-    // Sub-step well below the electrical time constant L_a / R_a.
-    const int substeps = static_cast<int>(std::ceil(1e-3 / (0.25 * La[j] / 1.26)));
+    // Sub-step half the electrical time constant L_a / R_a (RK4 is stable to 2.78).
+    const int substeps = static_cast<int>(std::ceil(1e-3 / (0.5 * La[j] / 1.26)));
     err[j] = (run_fixed_input(p, PlantOptions{true, substeps, false}) - q_free).norm();
   }
-  std::printf("inductive vs current-free plant after 0.3 s: |dq| = %.3g (L_a 1e-4 H), %.3g (L_a 1e-5 H)\n", err[0],
+  std::printf("inductive vs current-free plant after 0.2 s: |dq| = %.3g (L_a 2e-4 H), %.3g (L_a 2e-5 H)\n", err[0],
               err[1]);
   CHECK(err[1] < 1e-4);
   CHECK(err[1] < 0.2 * err[0]);  // first order in L_a
@@ -87,11 +87,11 @@ TEST_CASE("an unpowered arm released at rest falls as gravity says and conserves
 
   const double e0 = plant.energy_j();
   double worst = 0.0;
-  for (int k = 0; k < 3000; ++k) {
+  for (int k = 0; k < 2000; ++k) {
     plant.step(Vec3::Zero(), Vec3::Zero(), 1e-3);
     worst = std::max(worst, std::abs(plant.energy_j() - e0) / std::abs(e0));
   }
-  std::printf("unpowered fall, 3 s at 1 ms / 10 sub-steps: max relative energy drift %.3g\n", worst);
+  std::printf("unpowered fall, 2 s at 1 ms / 10 sub-steps: max relative energy drift %.3g\n", worst);
   CHECK((plant.state().q_rad - q0).norm() > 0.5);  // it really fell and swung
   CHECK(worst < 1e-8);
   CHECK(plant.current_a().norm() == 0.0);

@@ -141,8 +141,7 @@ struct InertiaTerms {
   Mat3 D, dD2, dD3;
 };
 
-InertiaTerms inertia_terms(const RobotParams& p, const Vec3& q) {
-  const Geometry G = geometry(p, q);
+InertiaTerms inertia_terms(const RobotParams& p, const Geometry& G) {
   const auto& L1 = p.links[0];
   const auto& L2 = p.links[1];
   const auto& L3 = p.links[2];
@@ -196,6 +195,31 @@ InertiaTerms inertia_terms(const RobotParams& p, const Vec3& q) {
   return t;
 }
 
+Mat3 christoffel(const InertiaTerms& t, const Vec3& qd) {
+  // Christoffel symbols of the first kind, c_ijk = (dD_kj/dq_i + dD_ki/dq_j - dD_ij/dq_k)/2,
+  // C_kj = sum_i c_ijk qd_i, with dD/dq1 = 0. Entry by entry (docs/derivation.md):
+  const Mat3& A = t.dD2;  // dD/dq2
+  const Mat3& B = t.dD3;  // dD/dq3
+  const double qd1 = qd(0), qd2 = qd(1), qd3 = qd(2);
+  Mat3 c;
+  c(0, 0) = 0.5 * (A(0, 0) * qd2 + B(0, 0) * qd3);
+  c(0, 1) = 0.5 * A(0, 0) * qd1 + A(0, 1) * qd2 + 0.5 * (B(0, 1) + A(0, 2)) * qd3;
+  c(0, 2) = 0.5 * B(0, 0) * qd1 + 0.5 * (A(0, 2) + B(0, 1)) * qd2 + B(0, 2) * qd3;
+  c(1, 0) = -0.5 * A(0, 0) * qd1 + 0.5 * (B(0, 1) - A(0, 2)) * qd3;
+  c(1, 1) = 0.5 * (A(1, 1) * qd2 + B(1, 1) * qd3);
+  c(1, 2) = 0.5 * (B(0, 1) - A(0, 2)) * qd1 + 0.5 * B(1, 1) * qd2 + (B(1, 2) - 0.5 * A(2, 2)) * qd3;
+  c(2, 0) = -0.5 * B(0, 0) * qd1 + 0.5 * (A(0, 2) - B(0, 1)) * qd2;
+  c(2, 1) = 0.5 * (A(0, 2) - B(0, 1)) * qd1 + (A(1, 2) - 0.5 * B(1, 1)) * qd2 + 0.5 * A(2, 2) * qd3;
+  c(2, 2) = 0.5 * (A(2, 2) * qd2 + B(2, 2) * qd3);
+  return c;
+}
+
+Vec3 gravity(const RobotParams& p, const Geometry& G) {
+  // g(q) = dP/dq, P = g0 * sum_i m_i * height(c_i), gravity along -z_0 (appendix G1-G3).
+  const double m2 = p.links[1].mass_kg, m3 = p.links[2].mass_kg;
+  return Vec3(0.0, p.g_mps2 * (m2 * G.rho2 + m3 * G.rho3), p.g_mps2 * m3 * G.kappa3);
+}
+
 }  // namespace
 
 RobotParams RobotParams::nominal(double scale) const {
@@ -237,34 +261,20 @@ RobotParams load_robot(const std::string& path) {
   return p;
 }
 
-Mat3 D(const RobotParams& p, const Vec3& q) { return inertia_terms(p, q).D; }
+Mat3 D(const RobotParams& p, const Vec3& q) { return inertia_terms(p, geometry(p, q)).D; }
 
 Mat3 C(const RobotParams& p, const Vec3& q, const Vec3& qd) {
-  // Christoffel symbols of the first kind, c_ijk = (dD_kj/dq_i + dD_ki/dq_j - dD_ij/dq_k)/2,
-  // C_kj = sum_i c_ijk qd_i, with dD/dq1 = 0. Entry by entry (docs/derivation.md):
-  const InertiaTerms t = inertia_terms(p, q);
-  const Mat3& A = t.dD2;  // dD/dq2
-  const Mat3& B = t.dD3;  // dD/dq3
-  const double qd1 = qd(0), qd2 = qd(1), qd3 = qd(2);
-  Mat3 c;
-  c(0, 0) = 0.5 * (A(0, 0) * qd2 + B(0, 0) * qd3);
-  c(0, 1) = 0.5 * A(0, 0) * qd1 + A(0, 1) * qd2 + 0.5 * (B(0, 1) + A(0, 2)) * qd3;
-  c(0, 2) = 0.5 * B(0, 0) * qd1 + 0.5 * (A(0, 2) + B(0, 1)) * qd2 + B(0, 2) * qd3;
-  c(1, 0) = -0.5 * A(0, 0) * qd1 + 0.5 * (B(0, 1) - A(0, 2)) * qd3;
-  c(1, 1) = 0.5 * (A(1, 1) * qd2 + B(1, 1) * qd3);
-  c(1, 2) = 0.5 * (B(0, 1) - A(0, 2)) * qd1 + 0.5 * B(1, 1) * qd2 + (B(1, 2) - 0.5 * A(2, 2)) * qd3;
-  c(2, 0) = -0.5 * B(0, 0) * qd1 + 0.5 * (A(0, 2) - B(0, 1)) * qd2;
-  c(2, 1) = 0.5 * (A(0, 2) - B(0, 1)) * qd1 + (A(1, 2) - 0.5 * B(1, 1)) * qd2 + 0.5 * A(2, 2) * qd3;
-  c(2, 2) = 0.5 * (A(2, 2) * qd2 + B(2, 2) * qd3);
-  return c;
+  return christoffel(inertia_terms(p, geometry(p, q)), qd);
 }
 
-Vec3 g(const RobotParams& p, const Vec3& q) {
-  // g(q) = dP/dq, P = g0 * sum_i m_i * height(c_i), gravity along -z_0 (appendix G1-G3).
+Vec3 g(const RobotParams& p, const Vec3& q) { return gravity(p, geometry(p, q)); }
+
+RigidBodyTerms rigid_body_terms(const RobotParams& p, const Vec3& q, const Vec3& qd) {
   const Geometry G = geometry(p, q);
-  const double m2 = p.links[1].mass_kg, m3 = p.links[2].mass_kg;
-  return Vec3(0.0, p.g_mps2 * (m2 * G.rho2 + m3 * G.rho3), p.g_mps2 * m3 * G.kappa3);
+  const InertiaTerms t = inertia_terms(p, G);
+  return RigidBodyTerms{t.D, christoffel(t, qd), gravity(p, G)};
 }
+
 
 double potential_energy(const RobotParams& p, const Vec3& q) {
   // Frame 1's y axis is z_0 (alpha_1 = pi/2), so a COM's height is d_1 plus its frame-1

@@ -46,9 +46,10 @@ Plant::Deriv Plant::derivative(const State& x, const Vec3& u_v) const {
   const Vec3& q = x.q_rad;
   const Vec3& qd = x.qd_radps;
   const Vec3 i = current(x, u_v);
-  Mat3 H = model::D(p_, q);
+  const model::RigidBodyTerms rb = model::rigid_body_terms(p_, q, qd);
+  Mat3 H = rb.D;
   H.diagonal() += Jm_over_r2_;
-  const Vec3 rhs = Km_over_r_.cwiseProduct(i) - Bm_over_r2_.cwiseProduct(qd) - model::C(p_, q, qd) * qd - model::g(p_, q);
+  const Vec3 rhs = Km_over_r_.cwiseProduct(i) - Bm_over_r2_.cwiseProduct(qd) - rb.C * qd - rb.g;
   Deriv d;
   d.qd = qd;
   d.qdd = H.ldlt().solve(rhs);

@@ -60,6 +60,14 @@ Vec3 g(const RobotParams& p, const Vec3& q);                   // gravity torque
 // Potential energy of the links [J] (heights from the base, z_0 up); g(q) = dP/dq.
 double potential_energy(const RobotParams& p, const Vec3& q);
 
+// D, C and g at one state in one pass (the hot path of the plant and integrators).
+struct RigidBodyTerms {
+  Mat3 D;
+  Mat3 C;
+  Vec3 g;
+};
+RigidBodyTerms rigid_body_terms(const RobotParams& p, const Vec3& q, const Vec3& qd);
+
 // Voltage-level terms of eq. (2): M qdd + N qd + W + xi = V.
 Mat3 M(const RobotParams& p, const Vec3& q);                   // eq. (3)
 Mat3 N(const RobotParams& p, const Vec3& q, const Vec3& qd);   // eq. (4)
