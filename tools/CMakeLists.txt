@@ -2,3 +2,4 @@
 add_subdirectory(model_cli)
 add_subdirectory(gaingen)
 add_subdirectory(bench)
+add_subdirectory(sil)

@@ -1,0 +1,12 @@
+# Software-in-the-loop runner: firmware core + true plant in one process.
+add_library(repetita_sil src/sil.cpp)
+target_include_directories(repetita_sil PUBLIC include)
+target_link_libraries(repetita_sil
+  PUBLIC repetita_firmware repetita_gaingen repetita_scenario repetita_plant
+  PRIVATE nlohmann_json::nlohmann_json)
+repetita_warnings(repetita_sil)
+
+add_executable(repetita-sil src/main.cpp)
+target_link_libraries(repetita-sil PRIVATE repetita_sil CLI11::CLI11)
+target_compile_definitions(repetita-sil PRIVATE REPETITA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+repetita_warnings(repetita-sil)

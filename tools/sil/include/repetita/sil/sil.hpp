@@ -1,0 +1,68 @@
+// Software-in-the-loop: the firmware controller core and the true plant in one
+// process, no bus. One control period is the firmware's own loop glue
+// (fw::run_one_tick) against a board whose encoders read the plant's measurement
+// model and whose motors drive the plant; the plant then advances one sigma with the
+// commanded voltage and the disturbance held (zero-order hold).
+#pragma once
+
+#include "repetita/firmware/controller.hpp"
+#include "repetita/gaingen/generate.hpp"
+#include "repetita/scenario/scenario.hpp"
+
+#include <Eigen/Core>
+
+#include <string>
+#include <vector>
+
+namespace repetita::sil {
+
+using Vec3 = Eigen::Vector3d;
+
+// One control period as recorded in trace.csv (SI units; e = q_d - q of the TRUE
+// plant state, ed = qd_d - qd, both in double against the exact trajectory).
+struct TraceRow {
+  double t_s;
+  Vec3 q_d_rad, q_rad, e_rad, ed_radps, V_v, xi_v, u1_v, u2_v;
+};
+
+struct Summary {
+  std::string scenario;
+  std::string controller;  // table name, e.g. "paper-95"
+  std::string riccati;
+  int stride = 1;
+  bool tdc = true;
+  double sigma_s = 0.0;
+  double duration_s = 0.0;
+  Vec3 max_abs_error_rad = Vec3::Zero();
+  Vec3 max_abs_error_after_5s_rad = Vec3::Zero();
+  double final_error_norm_rad = 0.0;
+  Vec3 max_abs_voltage_v = Vec3::Zero();
+  long long saturated_ticks = 0;
+  unsigned faults = 0;            // latched fault word at the end (0 = none)
+  double first_fault_t_s = -1.0;  // -1: never
+  long long ticks = 0;
+};
+
+struct Run {
+  Summary summary;
+  std::vector<TraceRow> trace;
+};
+
+// The table a scenario uses: its controller configuration (or `controller_override`
+// when not empty) generated in memory by the gain generator, the same bytes the build
+// emits for the firmware.
+gaingen::GeneratedTable scenario_table(const scenario::Scenario& sc,
+                                       const std::string& controller_override = {});
+
+// Runs the scenario for its duration: ticks k = 0 .. duration/sigma; the last row is
+// the state at t = duration. Throws ConfigError / std::runtime_error on bad input.
+Run run(const scenario::Scenario& sc, const gaingen::GeneratedTable& table);
+
+// Output files of a run directory (shared by repetita-sil and the CAN runners).
+void write_summary_json(const Summary& s, const std::string& path);
+void write_trace_csv(const std::vector<TraceRow>& trace, const std::string& path);
+
+// Summary statistics over a trace (the rule every runner uses).
+void summarize(const std::vector<TraceRow>& trace, Summary& s);
+
+}  // namespace repetita::sil

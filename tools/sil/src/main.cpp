@@ -1,0 +1,64 @@
+// repetita-sil: one scenario in software-in-the-loop (firmware core + true plant, one
+// process, no CAN). Writes DIR/summary.json, DIR/trace.csv and, through tools/plot,
+// DIR/error.png and DIR/voltage.png.
+#include "repetita/model/toml_fields.hpp"
+#include "repetita/sil/sil.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <filesystem>
+#include <string>
+
+namespace {
+
+int plot(const std::string& out_dir) {
+  const std::string cmd = std::string("'") + REPETITA_SOURCE_DIR + "/tools/plot' '" + out_dir + "' >/dev/null";
+  return std::system(cmd.c_str());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"repetita-sil: firmware controller core + true plant in one process"};
+  std::string scenario_path, out_dir, controller;
+  bool no_plots = false;
+  app.add_option("--scenario", scenario_path, "scenario TOML (gains/sim*.toml)")->required();
+  app.add_option("--out", out_dir, "output directory")->required();
+  app.add_option("--controller", controller, "controller TOML replacing the scenario's (variants)");
+  app.add_flag("--no-plots", no_plots, "skip error.png / voltage.png");
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    const auto sc = repetita::scenario::load_scenario(scenario_path);
+    const auto table = repetita::sil::scenario_table(sc, controller);
+    const auto result = repetita::sil::run(sc, table);
+    std::error_code ec;
+    std::filesystem::create_directories(out_dir, ec);
+    if (ec) {
+      std::fprintf(stderr, "repetita-sil: --out %s: cannot create directory: %s\n", out_dir.c_str(),
+                   ec.message().c_str());
+      return 2;
+    }
+    repetita::sil::write_trace_csv(result.trace, out_dir + "/trace.csv");
+    repetita::sil::write_summary_json(result.summary, out_dir + "/summary.json");
+    const auto& s = result.summary;
+    std::printf("%s: max|e| = [%.3g, %.3g, %.3g] rad, |e(end)| = %.3g rad, max|V| = [%.3g, %.3g, %.3g] V, faults %u\n",
+                s.scenario.c_str(), s.max_abs_error_rad[0], s.max_abs_error_rad[1], s.max_abs_error_rad[2],
+                s.final_error_norm_rad, s.max_abs_voltage_v[0], s.max_abs_voltage_v[1], s.max_abs_voltage_v[2],
+                s.faults);
+    if (!no_plots && plot(out_dir) != 0) {
+      std::fprintf(stderr, "repetita-sil: tools/plot %s failed\n", out_dir.c_str());
+      return 1;
+    }
+    return 0;
+  } catch (const repetita::config::ConfigError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "repetita-sil: %s\n", e.what());
+    return 1;
+  }
+}
