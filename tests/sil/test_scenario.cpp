@@ -1,0 +1,93 @@
+// Scenario loader: every shipped scenario loads; bad input names file and key.
+#include "repetita/model/toml_fields.hpp"
+#include "repetita/scenario/scenario.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+namespace {
+
+const std::string kGains = std::string(REPETITA_SOURCE_DIR) + "/gains/";
+
+std::string read(const std::string& p) {
+  std::ifstream f(p);
+  return std::string(std::istreambuf_iterator<char>(f), {});
+}
+
+// Writes `text` as a scenario next to the shipped ones (relative paths resolve).
+std::string write_temp(const std::string& text) {
+  const std::string p = std::string(REPETITA_TEST_TMP_DIR) + "/bad-scenario.toml";
+  std::ofstream(p) << text;
+  return p;
+}
+
+std::string error_of(const std::string& text) {
+  try {
+    repetita::scenario::load_scenario(write_temp(text));
+  } catch (const repetita::config::ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::string replace(std::string s, const std::string& from, const std::string& to) {
+  const auto pos = s.find(from);
+  REQUIRE(pos != std::string::npos);
+  return s.replace(pos, from.size(), to);
+}
+
+}  // namespace
+
+TEST_CASE("scenario: every shipped scenario loads", "[scenario]") {
+  int n = 0;
+  for (const auto& e : std::filesystem::directory_iterator(kGains)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("sim", 0) != 0 && name.rfind("real-sim", 0) != 0) continue;
+    INFO(name);
+    const auto sc = repetita::scenario::load_scenario(e.path().string());
+    CHECK(sc.name == e.path().stem().string());
+    CHECK(sc.duration_s == 40.0);
+    ++n;
+  }
+  CHECK(n == 12);
+  const auto s1 = repetita::scenario::load_scenario(kGains + "sim1.toml");
+  CHECK_FALSE(s1.start_on_trajectory);
+  CHECK(s1.q0_rad == Eigen::Vector3d(0.0, 0.5, 2.0));
+  const auto s3 = repetita::scenario::load_scenario(kGains + "sim3.toml");
+  CHECK_FALSE(s3.tdc);
+  const auto r2 = repetita::scenario::load_scenario(kGains + "real-sim2.toml");
+  CHECK(r2.inductance);
+  CHECK(r2.position == repetita::scenario::PositionSensor::kEncoder);
+}
+
+TEST_CASE("scenario: bad input names the file and the key", "[scenario]") {
+  // Relative paths in the temp file must still resolve: point them at the shipped files.
+  std::string good = read(kGains + "sim2.toml");
+  good = replace(good, "controller = \"paper-95.toml\"", "controller = \"" + kGains + "paper-95.toml\"");
+  good = replace(good, "true_robot = \"robot/paper-arm.toml\"", "true_robot = \"" + kGains + "robot/paper-arm.toml\"");
+  REQUIRE(error_of(good).empty());
+
+  struct Case { std::string from, to, key; };
+  const Case cases[] = {
+      {"duration_s = 40.0", "duration_s = -1.0", "duration_s"},
+      {"duration_s = 40.0", "duration_s = \"long\"", "duration_s"},
+      {"tdc = true", "tdc = 1", "tdc"},
+      {"tdc = true", "", "tdc"},
+      {"seed = 2024", "seed = -3", "disturbance.seed"},
+      {"hold_s = 2.0", "hold_s = 0.0", "disturbance.hold_s"},
+      {"substeps = 10", "substeps = 0", "plant.substeps"},
+      {"position = \"exact\"", "position = \"laser\"", "measurement.position"},
+      {"on_trajectory = true", "on_trajectory = false", "initial.q_rad"},
+      {"name = \"sim2\"", "name = \"sim2\"\ncolour = \"red\"", "colour"},
+      {"controller = \"" + kGains + "paper-95.toml\"", "controller = \"nope.toml\"", "controller"},
+  };
+  for (const auto& c : cases) {
+    const std::string msg = error_of(replace(good, c.from, c.to));
+    INFO(c.to << " -> " << msg);
+    CHECK(msg.find("bad-scenario.toml") != std::string::npos);
+    CHECK(msg.find(c.key) != std::string::npos);
+  }
+}
