@@ -63,3 +63,14 @@ find_package(Threads REQUIRED)
 add_executable(bench_can_roundtrip bench_can_roundtrip.cpp)
 target_link_libraries(bench_can_roundtrip PRIVATE repetita_socketcan benchmark::benchmark Threads::Threads)
 repetita_warnings(bench_can_roundtrip)
+
+# Protocol resolution vs the paper's cases: SIL with exact values vs SIL with every
+# value quantised by the codec (needs the plant and the generated tables).
+if(TARGET repetita_table_paper_95 AND TARGET repetita_table_paper_70 AND TARGET repetita_plant)
+  add_executable(test_can_quantisation test_quantisation.cpp)
+  target_link_libraries(test_can_quantisation PRIVATE repetita_can_codec repetita_firmware
+    repetita_table_paper_95 repetita_table_paper_70 repetita_plant repetita_scenario repetita_catch_main)
+  target_compile_definitions(test_can_quantisation PRIVATE REPETITA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  repetita_warnings(test_can_quantisation)
+  catch_discover_tests(test_can_quantisation TEST_PREFIX "can.quantisation." PROPERTIES LABELS "sil;can")
+endif()

@@ -49,7 +49,7 @@ int main() {
   const double velocities[] = {0.0, -0.5, 0.3, 3.9999, -4.0, 1.234567, -1e-5};
   for (int i = 0; i < 7; ++i) {
     const std::uint8_t node = drive_node(static_cast<std::uint8_t>(i % 3));
-    emit(encode(node, DriveFeedback{positions[i], velocities[i], static_cast<std::uint8_t>(i & 0xF),
+    emit(encode(node, DriveFeedback{positions[i], velocities[i], static_cast<std::uint8_t>(i & 0x3),
                                     static_cast<std::uint8_t>(1 + 37 * i)},
                 f),
          f);

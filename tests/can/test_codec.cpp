@@ -56,19 +56,20 @@ TEST_CASE("SYNC counter arithmetic detects repeated and lost ticks", "[can][code
   CHECK(sync_counter_steps(6, 5) == 239);  // reordered: looks like 238 lost
 }
 
-TEST_CASE("Feedback TPDO1: int32 counts, int20 velocity, status, counter", "[can][codec]") {
+TEST_CASE("Feedback TPDO1: int32 counts, int22 velocity, status, counter", "[can][codec]") {
   CanFrame f{};
   // 1 rad = 2^28 / (2 pi) = 42722829.8 -> 42722830 = 0x028BE60E.
-  // -0.5 rad/s = -65536 steps of 2^-17 -> 20-bit 0xF0000; status 5 in bits 52..55.
-  REQUIRE(encode(1, DriveFeedback{1.0, -0.5, 0x5, 17}, f));
+  // -0.5 rad/s = -262144 steps of 2^-19 -> 22-bit 0x3C0000; status 1 in bits 54..55:
+  // bits 32..55 = 0x3C0000 | 1 << 22 = 0x7C0000.
+  REQUIRE(encode(1, DriveFeedback{1.0, -0.5, 0x1, 17}, f));
   CHECK(f.id == 0x181);
   CHECK(f.len == 8);
-  CHECK(bytes(f) == std::vector<int>{0x0E, 0xE6, 0x8B, 0x02, 0x00, 0x00, 0x5F, 0x11});
+  CHECK(bytes(f) == std::vector<int>{0x0E, 0xE6, 0x8B, 0x02, 0x00, 0x00, 0x7C, 0x11});
 
-  // -2.5 rad -> -106807074 = 0xF9A240DE; 0.3 rad/s -> 39321.6 -> 39322 = 0x0999A.
+  // -2.5 rad -> -106807074 = 0xF9A240DE; 0.3 rad/s -> 157286.4 -> 157286 = 0x026666.
   REQUIRE(encode(3, DriveFeedback{-2.5, 0.3, 0, 240}, f));
   CHECK(f.id == 0x183);
-  CHECK(bytes(f) == std::vector<int>{0xDE, 0x40, 0xA2, 0xF9, 0x9A, 0x99, 0x00, 0xF0});
+  CHECK(bytes(f) == std::vector<int>{0xDE, 0x40, 0xA2, 0xF9, 0x66, 0x66, 0x02, 0xF0});
 
   std::uint8_t node = 0;
   DriveFeedback d{};
@@ -76,12 +77,12 @@ TEST_CASE("Feedback TPDO1: int32 counts, int20 velocity, status, counter", "[can
   CHECK(node == 3);
   CHECK(d.position_rad == -106807074.0 * kPositionRadPerCount);
   CHECK(std::abs(d.position_rad + 2.5) <= 0.5 * kPositionRadPerCount);
-  CHECK(d.velocity_rad_s == 39322.0 / 131072.0);
+  CHECK(d.velocity_rad_s == 157286.0 / 524288.0);
   CHECK(d.status == 0);
   CHECK(d.sync_counter == 240);
 
-  // Sign extension of the 20-bit velocity: raw 0xFFFFF = -1 step.
-  REQUIRE(decode(frame(0x182, {0, 0, 0, 0, 0xFF, 0xFF, 0x2F, 0x01}), node, d));
+  // Sign extension of the 22-bit velocity: raw 0x3FFFFF = -1 step; status 2 on top.
+  REQUIRE(decode(frame(0x182, {0, 0, 0, 0, 0xFF, 0xFF, 0xBF, 0x01}), node, d));
   CHECK(node == 2);
   CHECK(d.velocity_rad_s == -kVelocityRadPerSPerStep);
   CHECK(d.status == 2);
@@ -91,14 +92,14 @@ TEST_CASE("Feedback TPDO1: int32 counts, int20 velocity, status, counter", "[can
 TEST_CASE("Feedback: ranges, NaN, unknown nodes, wrong length", "[can][codec]") {
   CanFrame f{};
   CHECK(encode(1, DriveFeedback{0, 4.0, 0, 1}, f).status == CodecStatus::kOutOfRange);
-  CHECK(encode(1, DriveFeedback{0, -4.0, 0, 1}, f));  // -2^19 steps is representable
+  CHECK(encode(1, DriveFeedback{0, -4.0, 0, 1}, f));  // -2^21 steps is representable
   CHECK(encode(1, DriveFeedback{51.0, 0, 0, 1}, f).status == CodecStatus::kOutOfRange);
   CHECK(encode(1, DriveFeedback{-51.0, 0, 0, 1}, f).status == CodecStatus::kOutOfRange);
   const auto nan_pos = encode(1, DriveFeedback{kNaN, 0, 0, 1}, f);
   CHECK(nan_pos.status == CodecStatus::kNotFinite);
   CHECK(std::string(nan_pos.signal) == "Position");
   CHECK(encode(1, DriveFeedback{0, kInf, 0, 1}, f).status == CodecStatus::kNotFinite);
-  CHECK(encode(1, DriveFeedback{0, 0, 16, 1}, f).status == CodecStatus::kOutOfRange);
+  CHECK(encode(1, DriveFeedback{0, 0, 4, 1}, f).status == CodecStatus::kOutOfRange);
   CHECK(encode(1, DriveFeedback{0, 0, 0, 0}, f).status == CodecStatus::kOutOfRange);
   CHECK(encode(4, DriveFeedback{0, 0, 0, 1}, f).status == CodecStatus::kUnknownId);
   CHECK(encode(kControllerNode, DriveFeedback{0, 0, 0, 1}, f).status == CodecStatus::kUnknownId);

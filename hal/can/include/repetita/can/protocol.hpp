@@ -53,9 +53,10 @@ constexpr std::uint32_t emcy_id(std::uint8_t node) noexcept { return kCobEmcyBas
 inline constexpr double kPi = 3.14159265358979323846;
 inline constexpr double kPositionCountsPerRev = 268435456.0;  // 2^28
 inline constexpr double kPositionRadPerCount = 2.0 * kPi / kPositionCountsPerRev;
-// Velocity: int20, 2^-17 rad/s (7.63e-6 rad/s) per step, range +-4 rad/s (the paper's
-// arm tops out near 1.7 rad/s: 44 V / K_b * r).
-inline constexpr double kVelocityRadPerSPerStep = 1.0 / 131072.0;  // 2^-17
+// Velocity: int22, 2^-19 rad/s (1.9e-6 rad/s) per step, range +-4 rad/s (the paper's
+// arm tops out near 1.7 rad/s: 44 V / K_b * r). docs/protocol.md has the measured
+// effect of each step size on sim2.
+inline constexpr double kVelocityRadPerSPerStep = 1.0 / 524288.0;  // 2^-19
 // Voltage: int16, 2 mV per step, range -65.536 .. +65.534 V (the +-40 V limit fits).
 inline constexpr double kVoltagePerStep = 0.002;
 
@@ -89,11 +90,10 @@ enum class NmtCommandSpecifier : std::uint8_t {
   kResetNode = 0x81,
   kResetCommunication = 0x82,
 };
-// Feedback status bits (TPDO1, 4 bits).
-inline constexpr std::uint8_t kStatusFault = 0x1;         // a fault is latched: output off
-inline constexpr std::uint8_t kStatusWatchdog = 0x2;      // no valid command in time: 0 V
-inline constexpr std::uint8_t kStatusVoltageLimit = 0x4;  // the command was clamped
-inline constexpr std::uint8_t kStatusMask = 0xF;
+// Feedback status bits (TPDO1, 2 bits).
+inline constexpr std::uint8_t kStatusFault = 0x1;     // a fault is latched: output off
+inline constexpr std::uint8_t kStatusWatchdog = 0x2;  // no valid command in time: 0 V
+inline constexpr std::uint8_t kStatusMask = 0x3;
 // EMCY error codes used (CiA 301 / 402) and error register bits.
 inline constexpr std::uint16_t kEmcyNoError = 0x0000;        // error reset
 inline constexpr std::uint16_t kEmcyGeneric = 0x1000;
@@ -128,9 +128,9 @@ inline constexpr Signal kEmcy[] = {
 inline constexpr Signal kFeedback[] = {
     {"Position", 0, 32, LE, S, kPositionRadPerCount, 0, -2147483648.0 * kPositionRadPerCount,
      2147483647.0 * kPositionRadPerCount, "rad", "Joint position sampled on SYNC: int32 encoder counts, 2^28 counts per revolution"},
-    {"Velocity", 32, 20, LE, S, kVelocityRadPerSPerStep, 0, -524288.0 * kVelocityRadPerSPerStep,
-     524287.0 * kVelocityRadPerSPerStep, "rad/s", "Joint velocity sampled on SYNC, 2^-17 rad/s per step"},
-    {"Status", 52, 4, LE, U, 1, 0, 0, 15, "", "bit0 fault latched, bit1 watchdog (0 V), bit2 voltage limited"},
+    {"Velocity", 32, 22, LE, S, kVelocityRadPerSPerStep, 0, -2097152.0 * kVelocityRadPerSPerStep,
+     2097151.0 * kVelocityRadPerSPerStep, "rad/s", "Joint velocity sampled on SYNC, 2^-19 rad/s per step"},
+    {"Status", 54, 2, LE, U, 1, 0, 0, 3, "", "bit0 fault latched (output off), bit1 watchdog (0 V)"},
     {"SyncCounter", 56, 8, LE, U, 1, 0, 1, kSyncCounterMax, "", "Counter of the SYNC this sample was taken on"},
 };
 inline constexpr Signal kCommand[] = {
