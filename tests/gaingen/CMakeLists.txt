@@ -21,5 +21,11 @@ target_compile_definitions(repetita-test-gaingen PRIVATE
   REPETITA_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}"
   REPETITA_GAINGEN_EXE="$<TARGET_FILE:repetita-gaingen>")
 add_dependencies(repetita-test-gaingen repetita-gaingen)
+# Same optimisation as the generator library (tools/gaingen/CMakeLists.txt): otherwise
+# the linker may pick this TU's -O0 copies of the Eigen templates both share, and the
+# paper-size generations take a minute each under ASan.
+if(REPETITA_GAINGEN_OPTIMIZE)
+  target_compile_options(repetita-test-gaingen PRIVATE $<$<CONFIG:Debug>:-O2>)
+endif()
 repetita_warnings(repetita-test-gaingen)
 catch_discover_tests(repetita-test-gaingen)

@@ -12,6 +12,13 @@ target_link_libraries(repetita_gaingen
   PUBLIC repetita::model repetita_firmware_headers Eigen3::Eigen
   PRIVATE nlohmann_json::nlohmann_json)
 repetita_warnings(repetita_gaingen)
+# The generator is a build tool that runs at every table rebuild: compile it optimised
+# even in Debug (sanitizers stay on), as LLVM does with its tablegen. -O0 Eigen makes the
+# 20000-step paper table take ~1 min under ASan instead of a second.
+option(REPETITA_GAINGEN_OPTIMIZE "Compile the gain generator with -O2 in Debug builds too" ON)
+if(REPETITA_GAINGEN_OPTIMIZE)
+  target_compile_options(repetita_gaingen PRIVATE $<$<CONFIG:Debug>:-O2>)
+endif()
 
 add_executable(repetita-gaingen src/main.cpp)
 target_link_libraries(repetita-gaingen PRIVATE repetita_gaingen CLI11::CLI11)
