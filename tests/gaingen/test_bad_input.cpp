@@ -87,6 +87,8 @@ std::vector<Case> cases() {
       {"unknown_riccati", replace(b, "\"paper-forward\"", "\"backward\""), "lqr.riccati", "one of \"paper-forward\""},
       {"unknown_interpolation", replace(b, "\"linear\"", "\"cubic\""), "table.interpolation", "one of"},
       {"omega_not_periodic", replace(b, "6.283185307179586]", "6.0]"), "trajectory.omega_radps", "whole number"},
+      {"omega_overflow", replace(b, "6.283185307179586]", "1e308]"), "trajectory.omega_radps", "whole number"},
+      {"scale_huge", replace(b, "scale = 0.95", "scale = 1e300"), "trajectory", "|V_d| <= v_max_v"},
       {"v_max_exceeded", replace(b, "v_max_v = 40.0", "v_max_v = 3.0"), "trajectory", "|V_d| <= v_max_v"},
       {"robot_missing", replace(b, "paper-arm.toml", "no-such-arm.toml"), "nominal.robot", "an existing robot file"},
       {"scale_negative", replace(b, "scale = 0.95", "scale = -0.95"), "nominal.scale", "> 0"},

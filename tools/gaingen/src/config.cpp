@@ -188,7 +188,7 @@ void validate(const ControllerConfig& cfg) {
     if (tr.amplitude_rad(j) == 0.0) continue;
     const double cycles = tr.omega_radps(j) * tr.period_s / (2.0 * kPi);
     const double c = std::round(cycles);
-    if (std::abs(cycles - c) > 1e-9 * std::max(1.0, std::abs(c))) {
+    if (!std::isfinite(cycles) || std::abs(cycles - c) > 1e-9 * std::max(1.0, std::abs(c))) {
       fail(cfg, "trajectory.omega_radps",
            "omega[" + std::to_string(j) + "] * period_s / (2 pi) a whole number (the trajectory must repeat every period_s)",
            num(tr.omega_radps(j)) + " rad/s (" + num(cycles) + " cycles per period)");

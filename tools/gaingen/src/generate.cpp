@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 
 namespace repetita::gaingen {
 
@@ -98,7 +99,8 @@ GeneratedTable generate(const ControllerConfig& cfg) {
     s.Nh = model::N(cfg.nominal, s.q_d, s.qd_d);
     s.V_d_v = s.Mh * s.qdd_d + s.Nh * s.qd_d + model::W(cfg.nominal, s.q_d);
     for (int j = 0; j < 3; ++j) {
-      const double excess = std::abs(s.V_d_v(j)) - cfg.v_max_v;
+      double excess = std::abs(s.V_d_v(j)) - cfg.v_max_v;
+      if (std::isnan(excess)) excess = std::numeric_limits<double>::infinity();
       if (excess > worst_excess) {
         worst_excess = excess;
         worst_k = k;
@@ -151,6 +153,18 @@ GeneratedTable generate(const ControllerConfig& cfg) {
     out.steps.push_back(to_table_step(out.full[k], sigma));
   }
   h.data_crc32 = data_crc32(out.steps);
+  // Extreme (but individually valid) inputs can overflow double or float32; the table
+  // must hold finite numbers only.
+  for (std::size_t i = 0; i < out.steps.size(); ++i) {
+    const float* f = flat(out.steps[i]);
+    for (int j = 0; j < kFloats; ++j) {
+      if (!std::isfinite(f[j])) {
+        throw ConfigError(cfg.file + ": nominal: expected a configuration whose table fits float32, got a non-finite value at k = " +
+                          std::to_string(i * static_cast<std::size_t>(cfg.stride)) + " (field " + std::to_string(j) +
+                          " of 54; check nominal.scale, lqr.Q, lqr.R and the trajectory)");
+      }
+    }
+  }
 
   // Diagnostics: closed-loop stability along the period and the cost of the stride.
   Diagnostics& d = out.diag;
