@@ -31,3 +31,6 @@ endif()
 # (EIGEN_RUNTIME_NO_MALLOC and live asserts; tests/firmware).
 set(REPETITA_FIRMWARE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/controller.cpp CACHE INTERNAL
   "controller core sources")
+if(NOT CMAKE_CROSSCOMPILING)
+  add_subdirectory(linux)  # repetita-ctrl (Linux process)
+endif()

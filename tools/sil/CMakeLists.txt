@@ -10,3 +10,11 @@ add_executable(repetita-sil src/main.cpp)
 target_link_libraries(repetita-sil PRIVATE repetita_sil CLI11::CLI11)
 target_compile_definitions(repetita-sil PRIVATE REPETITA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 repetita_warnings(repetita-sil)
+
+# The codec-loopback mode (repetita-sil --codec-loopback): the controller's CAN board and
+# the robot-sim's drives over an in-process LoopbackBus (no OS, no bus).
+add_library(repetita_sil_codec src/codec_loopback.cpp)
+target_include_directories(repetita_sil_codec PUBLIC include)
+target_link_libraries(repetita_sil_codec PUBLIC repetita_sil PRIVATE repetita_robot_sim repetita_ctrl_board)
+repetita_warnings(repetita_sil_codec)
+target_link_libraries(repetita-sil PRIVATE repetita_sil_codec)

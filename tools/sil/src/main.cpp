@@ -2,6 +2,7 @@
 // process, no CAN). Writes DIR/summary.json, DIR/trace.csv and, through tools/plot,
 // DIR/error.png and DIR/voltage.png.
 #include "repetita/model/toml_fields.hpp"
+#include "repetita/sil/codec_loopback.hpp"
 #include "repetita/sil/sil.hpp"
 
 #include <CLI/CLI.hpp>
@@ -24,17 +25,26 @@ int plot(const std::string& out_dir) {
 int main(int argc, char** argv) {
   CLI::App app{"repetita-sil: firmware controller core + true plant in one process"};
   std::string scenario_path, out_dir, controller;
-  bool no_plots = false;
+  bool no_plots = false, codec_loopback = false;
+  double duration_s = -1.0;
   app.add_option("--scenario", scenario_path, "scenario TOML (gains/sim*.toml)")->required();
   app.add_option("--out", out_dir, "output directory")->required();
   app.add_option("--controller", controller, "controller TOML replacing the scenario's (variants)");
   app.add_flag("--no-plots", no_plots, "skip error.png / voltage.png");
+  app.add_flag("--codec-loopback", codec_loopback,
+               "pass every value through the CAN codec and an in-process loopback bus (the HIL reference)");
+  app.add_option("--duration", duration_s, "with --codec-loopback: seconds to run instead of the scenario's");
   CLI11_PARSE(app, argc, argv);
 
   try {
     const auto sc = repetita::scenario::load_scenario(scenario_path);
     const auto table = repetita::sil::scenario_table(sc, controller);
-    const auto result = repetita::sil::run(sc, table);
+    if (duration_s >= 0 && !codec_loopback) {
+      std::fprintf(stderr, "repetita-sil: --duration: only with --codec-loopback\n");
+      return 2;
+    }
+    const auto result = codec_loopback ? repetita::sil::run_codec_loopback(sc, table, duration_s)
+                                       : repetita::sil::run(sc, table);
     std::error_code ec;
     std::filesystem::create_directories(out_dir, ec);
     if (ec) {

@@ -1,0 +1,227 @@
+// The controller's board over CAN: the three HAL calls fw::run_one_tick needs
+// (wait/read/write), implemented with the protocol codec on any CanIo transport
+// (SocketCAN in repetita-ctrl, an in-process LoopbackBus port in the SIL
+// codec-loopback mode). Header-only, no OS header: the OS parts (clock, real-time
+// sleep) come in through `Env`:
+//     hal::Status tick(hal::TickInfo&);  // the tick source: lockstep or real time
+//     std::uint64_t now_ns();            // monotonic now, for receive deadlines
+//     void pump();                       // lets in-process peers run (no-op on a bus)
+//
+// One tick (docs/protocol.md "One tick"): wait() takes the tick and sends SYNC(c);
+// read() collects Feedback(c) of every drive until the feedback deadline (kTimeout
+// -> the firmware's feedback-missing fault); write() sends VoltageCmd(c) per drive.
+// Every other frame is classified and counted, never acted on: feedback with another
+// counter (stale, delayed) or a second one for the same drive and counter (repeated),
+// unknown ids, wrong lengths, out-of-range values.
+#pragma once
+
+#include "repetita/can/protocol.hpp"
+#include "repetita/hal/can_io.hpp"
+#include "repetita/hal/encoder.hpp"
+#include "repetita/hal/motor.hpp"
+#include "repetita/hal/tick_source.hpp"
+
+#include <cmath>
+#include <cstdint>
+
+namespace repetita::ctrl {
+
+struct BoardCounters {
+  std::uint64_t feedback_ok = 0;
+  std::uint64_t feedback_stale = 0;      // counter is not the current SYNC
+  std::uint64_t feedback_repeated = 0;   // second feedback of a drive for the same SYNC
+  std::uint64_t feedback_timeouts = 0;   // ticks whose feedback was incomplete at the deadline
+  std::uint64_t bad_unknown_id = 0;
+  std::uint64_t bad_length = 0;
+  std::uint64_t bad_value = 0;           // out of range / not finite
+  std::uint64_t other_frames = 0;        // valid frames not for the controller
+  std::uint64_t drive_heartbeats = 0;
+  std::uint64_t drive_emcy = 0;
+  std::uint64_t send_failed = 0;
+  std::uint64_t encode_failed = 0;
+  std::uint64_t injected = 0;
+};
+
+struct BoardOptions {
+  double feedback_timeout_s = 1.0;  // after SYNC; lockstep: generous, real time: < sigma
+  // Tests: every N-th tick also send, for drive 1, a stale command (previous counter)
+  // before the real one and a repeated one (same counter) after it, both with a wrong
+  // voltage. A correct drive ignores both. 0 = off.
+  int inject_every = 0;
+};
+
+template <class Io, class Env>
+class CanBoard {
+  static_assert(hal::is_can_io<Io>::value, "Io must model CanIo");
+
+ public:
+  CanBoard(Io& io, Env& env, BoardOptions opt) : io_(io), env_(env), opt_(opt) {}
+
+  hal::Status wait(hal::TickInfo& t) {
+    const hal::Status s = env_.tick(t);
+    if (s != hal::Status::kOk) return s;
+    tick_ = t;
+    prev_counter_ = counter_;
+    counter_ = can::next_sync_counter(counter_);
+    for (bool& g : got_) g = false;
+    hal::CanFrame f{};
+    if (!can::encode(can::Sync{counter_}, f)) return hal::Status::kError;
+    const hal::Status ss = send(f);
+    sync_sent_ns_ = env_.now_ns();
+    ++ticks_;
+    return ss;
+  }
+
+  hal::Status read(hal::EncoderSample& s) {
+    const std::uint64_t deadline =
+        sync_sent_ns_ + static_cast<std::uint64_t>(std::llround(opt_.feedback_timeout_s * 1e9));
+    while (!(got_[0] && got_[1] && got_[2])) {
+      env_.pump();
+      hal::CanFrame f{};
+      const hal::Status st = io_.receive(f, deadline);
+      if (st == hal::Status::kTimeout) {
+        ++c_.feedback_timeouts;
+        return hal::Status::kTimeout;
+      }
+      if (st != hal::Status::kOk) return st;
+      handle(f);
+    }
+    for (int j = 0; j < 3; ++j) {
+      s.q_rad[j] = static_cast<float>(fb_[j].position_rad);
+      s.qd_radps[j] = static_cast<float>(fb_[j].velocity_rad_s);
+    }
+    s.timestamp_ns = tick_.now_ns;
+    sample_ = s;
+    feedback_done_ns_ = env_.now_ns();
+    return hal::Status::kOk;
+  }
+
+  hal::Status write(const hal::MotorVoltages& v) {
+    const bool inject = opt_.inject_every > 0 && (ticks_ - 1) % static_cast<std::uint64_t>(opt_.inject_every) == 0;
+    hal::Status worst = hal::Status::kOk;
+    for (int j = 0; j < 3; ++j) {
+      const std::uint8_t node = can::drive_node(static_cast<std::uint8_t>(j));
+      if (inject && j == 0 && prev_counter_ != 0) send_wrong(node, v.V_v[j], prev_counter_);
+      hal::CanFrame f{};
+      if (!can::encode(node, can::VoltageCommand{static_cast<double>(v.V_v[j]), counter_}, f)) {
+        ++c_.encode_failed;
+        worst = hal::Status::kError;
+        continue;
+      }
+      if (send(f) != hal::Status::kOk) worst = hal::Status::kError;
+      if (inject && j == 0) send_wrong(node, v.V_v[j], counter_);
+    }
+    write_done_ns_ = env_.now_ns();
+    return worst;
+  }
+
+  // Classifies and counts one received frame (also used while waiting for drives).
+  void handle(const hal::CanFrame& f) {
+    can::Message m{};
+    const can::CodecResult r = can::decode(f, m);
+    if (!r) {
+      if (r.status == can::CodecStatus::kUnknownId) ++c_.bad_unknown_id;
+      else if (r.status == can::CodecStatus::kWrongLength) ++c_.bad_length;
+      else ++c_.bad_value;
+      return;
+    }
+    switch (m.kind) {
+      case can::MessageKind::kFeedback: {
+        const int j = can::joint_of_node(m.node);
+        if (m.feedback.sync_counter != counter_) {
+          ++c_.feedback_stale;
+        } else if (got_[j]) {
+          ++c_.feedback_repeated;
+        } else {
+          fb_[j] = m.feedback;
+          got_[j] = true;
+          ++c_.feedback_ok;
+        }
+        break;
+      }
+      case can::MessageKind::kHeartbeat:
+        if (can::is_drive_node(m.node)) {
+          drive_state_[can::joint_of_node(m.node)] = m.heartbeat.state;
+          ++c_.drive_heartbeats;
+        } else {
+          ++c_.other_frames;
+        }
+        break;
+      case can::MessageKind::kEmcy:
+        if (can::is_drive_node(m.node)) {
+          ++c_.drive_emcy;
+          last_drive_emcy_ = m.emcy;
+        } else {
+          ++c_.other_frames;
+        }
+        break;
+      default: ++c_.other_frames; break;
+    }
+  }
+
+  hal::Status send(const hal::CanFrame& f) {
+    const hal::Status s = io_.send(f);
+    if (s != hal::Status::kOk) ++c_.send_failed;
+    return s;
+  }
+
+  const BoardCounters& counters() const { return c_; }
+  const hal::EncoderSample& last_sample() const { return sample_; }
+  const hal::TickInfo& last_tick() const { return tick_; }
+  std::uint8_t sync_counter() const { return counter_; }
+  can::NmtState drive_state(int j) const { return drive_state_[j]; }
+  bool drives_operational() const {
+    for (can::NmtState s : drive_state_) {
+      if (s != can::NmtState::kOperational) return false;
+    }
+    return true;
+  }
+  std::uint64_t sync_sent_ns() const { return sync_sent_ns_; }
+  std::uint64_t feedback_done_ns() const { return feedback_done_ns_; }
+  std::uint64_t write_done_ns() const { return write_done_ns_; }
+
+ private:
+  void send_wrong(std::uint8_t node, float v, std::uint8_t counter) {
+    const double wrong = static_cast<double>(v) > 0.0 ? static_cast<double>(v) - 5.0 : static_cast<double>(v) + 5.0;
+    hal::CanFrame f{};
+    if (can::encode(node, can::VoltageCommand{wrong, counter}, f) && send(f) == hal::Status::kOk) ++c_.injected;
+  }
+
+  Io& io_;
+  Env& env_;
+  BoardOptions opt_;
+  BoardCounters c_{};
+  hal::TickInfo tick_{};
+  hal::EncoderSample sample_{};
+  can::DriveFeedback fb_[3]{};
+  bool got_[3] = {false, false, false};
+  can::NmtState drive_state_[3] = {can::NmtState::kBootUp, can::NmtState::kBootUp, can::NmtState::kBootUp};
+  can::Emcy last_drive_emcy_{};
+  std::uint8_t counter_ = 0;       // last SYNC counter sent (0 = none yet)
+  std::uint8_t prev_counter_ = 0;
+  std::uint64_t ticks_ = 0;
+  std::uint64_t sync_sent_ns_ = 0, feedback_done_ns_ = 0, write_done_ns_ = 0;
+};
+
+// Lockstep tick source: tick k is at k * sigma of simulated time and the measured
+// period is sigma exactly (as in SIL); the next SYNC goes out as soon as the previous
+// tick's commands are sent. `Clock` gives monotonic now for receive deadlines,
+// `Pump` lets in-process peers run.
+template <class Clock, class Pump>
+struct LockstepEnv {
+  Clock clock;
+  Pump pump_fn;
+  double sigma_s;
+  long long k = 0;
+
+  hal::Status tick(hal::TickInfo& t) {
+    t.now_ns = static_cast<std::uint64_t>(std::llround(static_cast<double>(k) * sigma_s * 1e9));
+    t.measured_period_s = static_cast<float>(sigma_s);
+    ++k;
+    return hal::Status::kOk;
+  }
+  std::uint64_t now_ns() { return clock(); }
+  void pump() { pump_fn(); }
+};
+
+}  // namespace repetita::ctrl

@@ -1,0 +1,382 @@
+// repetita-ctrl: the firmware controller core as a Linux process. The same loop glue as
+// SIL and the MCU (fw::run_one_tick) against a CAN board (repetita/ctrl/can_board.hpp)
+// on a SocketCAN socket, with a compiled-in gain table.
+//
+//   lockstep : the next SYNC goes out as soon as this tick's commands are sent; the
+//              drives' feedback to it is the "robot advanced" signal (docs/protocol.md,
+//              "Lockstep"). Deterministic; identical to repetita-sil --codec-loopback.
+//   realtime : ticks on CLOCK_MONOTONIC absolute deadlines at 1/sigma
+//              (clock_nanosleep TIMER_ABSTIME); SCHED_FIFO + mlockall when permitted,
+//              else a warning. Wake-up lateness, compute time and missed deadlines go
+//              to DIR/timing.json.
+//
+// Writes DIR/summary.json and DIR/trace.csv (the CONTROLLER's view: the feedback it
+// received against its table's q_d; same keys as SIL), DIR/timing.json and
+// DIR/ctrl_stats.json. The case result is the plant's truth written by repetita-sim.
+// Exit status: 0 done without a fault, 3 a fault latched (the controller sends 0 V,
+// runs --fault-ticks more ticks, then stops the drives), 4 drives never became
+// operational, 2 bad arguments, 1 other errors.
+#include "repetita/can/socketcan.hpp"
+#include "repetita/ctrl/can_board.hpp"
+#include "repetita/firmware/loop.hpp"
+#include "repetita/sil/sil.hpp"
+#include "repetita/tables/paper_70.hpp"
+#include "repetita/tables/paper_95.hpp"
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <sched.h>
+#include <sys/mman.h>
+#include <time.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+namespace can = repetita::can;
+namespace fw = repetita::fw;
+namespace hal = repetita::hal;
+using can::monotonic_now_ns;
+
+volatile std::sig_atomic_t g_signal = 0;
+void on_signal(int s) { g_signal = s; }
+
+const fw::GainTable* find_table(const std::string& name) {
+  for (const fw::GainTable* t : {&repetita::tables::paper_95, &repetita::tables::paper_70}) {
+    if (name == t->name) return t;
+  }
+  return nullptr;
+}
+
+// Real-time tick source: absolute CLOCK_MONOTONIC deadlines t0 + k sigma.
+struct RealtimeEnv {
+  std::uint64_t sigma_ns = 1'000'000;
+  std::uint64_t t0_ns = 0;
+  std::uint64_t k = 0;
+  std::uint64_t prev_wake_ns = 0;
+  std::vector<std::int64_t> lateness_ns;  // wake - deadline, per tick
+
+  hal::Status tick(hal::TickInfo& t) {
+    if (k == 0) t0_ns = monotonic_now_ns() + sigma_ns;
+    const std::uint64_t deadline = t0_ns + k * sigma_ns;
+    timespec ts{static_cast<time_t>(deadline / 1'000'000'000u), static_cast<long>(deadline % 1'000'000'000u)};
+    int rc;
+    while ((rc = clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr)) == EINTR && g_signal == 0) {
+    }
+    if (rc != 0 && rc != EINTR) return hal::Status::kError;
+    const std::uint64_t now = monotonic_now_ns();
+    lateness_ns.push_back(static_cast<std::int64_t>(now) - static_cast<std::int64_t>(deadline));
+    t.now_ns = now;
+    t.measured_period_s = k == 0 ? static_cast<float>(static_cast<double>(sigma_ns) * 1e-9)
+                                 : static_cast<float>(static_cast<double>(now - prev_wake_ns) * 1e-9);
+    prev_wake_ns = now;
+    ++k;
+    return hal::Status::kOk;
+  }
+  std::uint64_t deadline_of(std::uint64_t tick) const { return t0_ns + tick * sigma_ns; }
+  std::uint64_t now_ns() { return monotonic_now_ns(); }
+  void pump() {}
+};
+
+struct MonotonicClock {
+  std::uint64_t operator()() const { return monotonic_now_ns(); }
+};
+struct NoPump {
+  void operator()() const {}
+};
+
+nlohmann::json percentiles_us(std::vector<std::int64_t> v) {
+  if (v.empty()) return {{"count", 0}};
+  std::sort(v.begin(), v.end());
+  auto at = [&](double q) {
+    const std::size_t i = std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size() - 1) + 0.5));
+    return static_cast<double>(v[i]) * 1e-3;
+  };
+  double sum = 0;
+  for (auto x : v) sum += static_cast<double>(x);
+  return {{"count", v.size()}, {"p50_us", at(0.5)}, {"p99_us", at(0.99)}, {"max_us", static_cast<double>(v.back()) * 1e-3},
+          {"min_us", static_cast<double>(v.front()) * 1e-3}, {"mean_us", sum / static_cast<double>(v.size()) * 1e-3}};
+}
+
+void write_text(const std::string& path, const std::string& text) {
+  std::ofstream f(path);
+  if (!f) throw std::runtime_error(path + ": cannot open for writing");
+  f << text;
+  if (!f) throw std::runtime_error(path + ": write failed");
+}
+
+std::string fault_names(std::uint32_t w) {
+  std::string s;
+  for (int b = 0; b < 32; ++b) {
+    if (w & (1u << b)) s += std::string(s.empty() ? "" : ",") + fw::fault_name(1u << b);
+  }
+  return s.empty() ? "none" : s;
+}
+
+// Everything after the table is chosen: runs the ticks on `board` and records.
+struct Recorder {
+  std::vector<repetita::sil::TraceRow> trace;
+  long long saturated = 0;
+  double first_fault_t_s = -1.0;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"repetita-ctrl: the firmware controller core as a Linux process on SocketCAN"};
+  std::string iface = "vcan0", table_name, mode = "lockstep", out_dir;
+  double duration_s = -1.0, feedback_timeout_s = -1.0, wait_drives_s = 60.0;
+  int fault_ticks = 3, inject_every = 0;
+  bool no_tdc = false;
+  fw::Settings settings;
+  settings.deadline_tolerance_s = 0.0005f;
+  app.add_option("--iface", iface, "CAN interface")->capture_default_str();
+  app.add_option("--table", table_name, "compiled-in gain table: paper-95 | paper-70")->required();
+  app.add_option("--mode", mode, "lockstep | realtime")->check(CLI::IsMember({"lockstep", "realtime"}))->capture_default_str();
+  app.add_option("--duration", duration_s, "seconds of control (default: one period of the table)");
+  app.add_flag("--no-tdc", no_tdc, "time-delay term off (Simulation 3)");
+  app.add_option("--deadline-tolerance-s", settings.deadline_tolerance_s,
+                 "real time: fault when the measured period exceeds sigma + this")->capture_default_str();
+  app.add_option("--feedback-timeout-s", feedback_timeout_s,
+                 "feedback deadline after SYNC (default: lockstep 1 s, real time 0.5 sigma)");
+  app.add_option("--fault-ticks", fault_ticks, "ticks (at 0 V) run after a fault latches before stopping")->capture_default_str();
+  app.add_option("--wait-drives-s", wait_drives_s, "time to wait for the drives to become operational")->capture_default_str();
+  app.add_option("--inject-every", inject_every, "test: every N ticks also send a stale and a repeated command with a wrong voltage to drive 1")->capture_default_str();
+  app.add_option("--out", out_dir, "output directory")->required();
+  CLI11_PARSE(app, argc, argv);
+
+  const fw::GainTable* table = find_table(table_name);
+  if (table == nullptr) {
+    std::fprintf(stderr, "repetita-ctrl: --table: expected paper-95 or paper-70, got '%s'\n", table_name.c_str());
+    return 2;
+  }
+  const bool realtime = mode == "realtime";
+  settings.tdc_enabled = !no_tdc;
+  settings.check_deadline = true;
+  fw::Controller ctl;
+  const fw::TableError te = ctl.init(*table, settings);
+  if (te != fw::TableError::kOk) {
+    std::fprintf(stderr, "repetita-ctrl: table %s rejected: %s\n", table->name, fw::table_error_name(te));
+    return 1;
+  }
+  const double sigma_s = static_cast<double>(ctl.sigma_s());
+  if (duration_s < 0) duration_s = sigma_s * static_cast<double>(ctl.n_steps());
+  const long long ticks = std::llround(duration_s / sigma_s);
+  if (feedback_timeout_s < 0) feedback_timeout_s = realtime ? 0.5 * sigma_s : 1.0;
+
+  std::error_code ec;
+  std::filesystem::create_directories(out_dir, ec);
+  if (ec) {
+    std::fprintf(stderr, "repetita-ctrl: --out %s: cannot create directory: %s\n", out_dir.c_str(), ec.message().c_str());
+    return 2;
+  }
+  std::string err;
+  // No receive filter: every frame is classified so bad ones are counted (see can_board.hpp).
+  auto bus = can::SocketCan::open(iface, can::SocketCanOptions{}, err);
+  if (!bus) {
+    std::fprintf(stderr, "repetita-ctrl: %s\n", err.c_str());
+    return 2;
+  }
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+
+  try {
+    auto send_nmt = [&](can::NmtCommandSpecifier cs) {
+      hal::CanFrame f{};
+      if (can::encode(can::NmtCommand{cs, 0}, f)) bus->send(f);
+    };
+    auto send_heartbeat = [&](can::NmtState st) {
+      hal::CanFrame f{};
+      if (can::encode(can::kControllerNode, can::Heartbeat{st}, f)) bus->send(f);
+    };
+
+    // Board and env: the env type differs per mode, the rest is the same template.
+    using LockEnv = repetita::ctrl::LockstepEnv<MonotonicClock, NoPump>;
+    LockEnv lock_env{MonotonicClock{}, NoPump{}, sigma_s, 0};
+    RealtimeEnv rt_env;
+    rt_env.sigma_ns = static_cast<std::uint64_t>(std::llround(sigma_s * 1e9));
+    repetita::ctrl::BoardOptions bo;
+    bo.feedback_timeout_s = feedback_timeout_s;
+    bo.inject_every = inject_every;
+    repetita::ctrl::CanBoard<can::SocketCan, LockEnv> lock_board(*bus, lock_env, bo);
+    repetita::ctrl::CanBoard<can::SocketCan, RealtimeEnv> rt_board(*bus, rt_env, bo);
+
+    // Start-up: NMT Start to all until every drive's heartbeat says operational.
+    send_heartbeat(can::NmtState::kBootUp);
+    const std::uint64_t give_up = monotonic_now_ns() + static_cast<std::uint64_t>(wait_drives_s * 1e9);
+    std::uint64_t next_nmt = 0;
+    auto operational = [&] { return realtime ? rt_board.drives_operational() : lock_board.drives_operational(); };
+    while (!operational() && g_signal == 0) {
+      const std::uint64_t now = monotonic_now_ns();
+      if (now >= give_up) {
+        std::fprintf(stderr, "repetita-ctrl: the drives did not become operational within %.0f s on %s "
+                     "(is repetita-sim running on it?)\n", wait_drives_s, iface.c_str());
+        return 4;
+      }
+      if (now >= next_nmt) {
+        send_nmt(can::NmtCommandSpecifier::kStart);
+        next_nmt = now + 200'000'000u;
+      }
+      hal::CanFrame f{};
+      if (bus->receive(f, std::min(next_nmt, give_up)) == hal::Status::kOk) {
+        if (realtime) rt_board.handle(f); else lock_board.handle(f);
+      }
+    }
+    send_heartbeat(can::NmtState::kOperational);
+
+    bool rt_ok = true;
+    if (realtime) {
+      if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
+        std::fprintf(stderr, "repetita-ctrl: warning: mlockall: %s (pages may fault during the run)\n", std::strerror(errno));
+        rt_ok = false;
+      }
+      sched_param sp{};
+      sp.sched_priority = 80;
+      if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0) {
+        std::fprintf(stderr, "repetita-ctrl: warning: SCHED_FIFO: %s (running at normal priority)\n", std::strerror(errno));
+        rt_ok = false;
+      }
+    }
+
+    Recorder rec;
+    rec.trace.reserve(static_cast<std::size_t>(ticks) + 1);
+    std::vector<std::int64_t> compute_ns, cycle_ns;
+    long long missed = 0, fault_countdown = -1, done_ticks = 0;
+    std::uint32_t reported_faults = 0;
+    std::uint64_t next_hb = monotonic_now_ns() + 100'000'000u;
+    fw::TableStep step{};
+    const std::uint64_t t_start = monotonic_now_ns();
+    for (long long k = 0; k <= ticks && g_signal == 0; ++k) {
+      const fw::LoopResult r = realtime ? fw::run_one_tick(ctl, rt_board) : fw::run_one_tick(ctl, lock_board);
+      ++done_ticks;
+      const hal::EncoderSample& s = realtime ? rt_board.last_sample() : lock_board.last_sample();
+      const std::uint64_t fb_done = realtime ? rt_board.feedback_done_ns() : lock_board.feedback_done_ns();
+      const std::uint64_t w_done = realtime ? rt_board.write_done_ns() : lock_board.write_done_ns();
+      const std::uint64_t sync_ns = realtime ? rt_board.sync_sent_ns() : lock_board.sync_sent_ns();
+      if (r.status == hal::Status::kOk) compute_ns.push_back(static_cast<std::int64_t>(w_done - fb_done));
+      cycle_ns.push_back(static_cast<std::int64_t>(w_done - sync_ns));
+      if (realtime && w_done > rt_env.deadline_of(static_cast<std::uint64_t>(k) + 1)) ++missed;
+
+      repetita::sil::TraceRow row{};
+      row.t_s = static_cast<double>(k) * sigma_s;
+      fw::table_values_at(*table, r.command.phase, step);
+      for (int j = 0; j < 3; ++j) {
+        row.q_d_rad[j] = static_cast<double>(step.q_d_rad[j]);
+        row.q_rad[j] = static_cast<double>(s.q_rad[j]);
+        row.e_rad[j] = static_cast<double>(r.command.e_rad[j]);
+        row.ed_radps[j] = static_cast<double>(r.command.ed_radps[j]);
+        row.V_v[j] = static_cast<double>(r.command.V_v[j]);
+        row.xi_v[j] = 0.0;
+        row.u1_v[j] = static_cast<double>(r.command.u1_v[j]);
+        row.u2_v[j] = static_cast<double>(r.command.u2_v[j]);
+      }
+      rec.trace.push_back(row);
+      if (r.command.saturated) ++rec.saturated;
+
+      if (r.command.faults != reported_faults) {
+        // EMCY 0x6000: vendor code = low byte of the fault word, detail = the rest.
+        can::Emcy e{can::kEmcySoftware, static_cast<std::uint8_t>(can::kErrRegGeneric | can::kErrRegManufacturer),
+                    static_cast<std::uint8_t>(r.command.faults & 0xFFu), realtime ? rt_board.sync_counter() : lock_board.sync_counter(),
+                    (r.command.faults >> 8) & 0xFFFFFFu};
+        hal::CanFrame f{};
+        if (can::encode(can::kControllerNode, e, f)) bus->send(f);
+        if (rec.first_fault_t_s < 0) {
+          rec.first_fault_t_s = row.t_s;
+          std::fprintf(stderr, "repetita-ctrl: fault latched at tick %lld: %s -> 0 V\n", k,
+                       fault_names(r.command.faults).c_str());
+          fault_countdown = fault_ticks;
+        }
+        reported_faults = r.command.faults;
+      }
+      if (fault_countdown >= 0 && fault_countdown-- == 0) break;
+      const std::uint64_t now = monotonic_now_ns();
+      if (now >= next_hb) {
+        send_heartbeat(can::NmtState::kOperational);
+        next_hb = now + 100'000'000u;
+      }
+    }
+    const double wall_s = static_cast<double>(monotonic_now_ns() - t_start) * 1e-9;
+    // Stop: the drives go to stopped (0 V) and the robot-sim ends its run.
+    send_nmt(can::NmtCommandSpecifier::kStop);
+    send_heartbeat(can::NmtState::kStopped);
+
+    repetita::sil::Summary sm;
+    sm.scenario = "controller-view";
+    sm.controller = table->name;
+    sm.riccati = "compiled";
+    sm.stride = static_cast<int>(table->header->stride);
+    sm.tdc = !no_tdc;
+    sm.sigma_s = sigma_s;
+    sm.duration_s = rec.trace.empty() ? 0.0 : rec.trace.back().t_s;
+    sm.ticks = static_cast<long long>(rec.trace.size());
+    sm.saturated_ticks = rec.saturated;
+    sm.faults = ctl.faults();
+    sm.first_fault_t_s = rec.first_fault_t_s;
+    repetita::sil::summarize(rec.trace, sm);
+    repetita::sil::write_summary_json(sm, out_dir + "/summary.json");
+    repetita::sil::write_trace_csv(rec.trace, out_dir + "/trace.csv");
+
+    const auto& c = realtime ? rt_board.counters() : lock_board.counters();
+    const auto& bs = bus->stats();
+    nlohmann::json timing;
+    timing["mode"] = mode;
+    timing["sigma_s"] = sigma_s;
+    timing["ticks"] = done_ticks;
+    timing["wall_s"] = wall_s;
+    timing["ticks_per_s"] = wall_s > 0 ? static_cast<double>(done_ticks) / wall_s : 0.0;
+    timing["compute"] = percentiles_us(compute_ns);
+    timing["cycle_sync_to_commands"] = percentiles_us(cycle_ns);
+    if (realtime) {
+      timing["wake_lateness"] = percentiles_us(rt_env.lateness_ns);
+      timing["missed_deadlines"] = missed;
+      timing["deadline_tolerance_s"] = settings.deadline_tolerance_s;
+      timing["feedback_timeout_s"] = feedback_timeout_s;
+      timing["sched_fifo_and_mlockall"] = rt_ok;
+    }
+    timing["faults"] = ctl.faults();
+    timing["fault_names"] = fault_names(ctl.faults());
+    write_text(out_dir + "/timing.json", timing.dump(2) + "\n");
+    nlohmann::json st;
+    st["frames"] = {{"feedback_ok", c.feedback_ok}, {"feedback_stale", c.feedback_stale},
+                    {"feedback_repeated", c.feedback_repeated}, {"feedback_timeouts", c.feedback_timeouts},
+                    {"bad_unknown_id", c.bad_unknown_id}, {"bad_length", c.bad_length}, {"bad_value", c.bad_value},
+                    {"other_frames", c.other_frames}, {"drive_heartbeats", c.drive_heartbeats},
+                    {"drive_emcy", c.drive_emcy}, {"send_failed", c.send_failed}, {"encode_failed", c.encode_failed},
+                    {"injected", c.injected}};
+    st["socket"] = {{"tx_frames", bs.tx_frames}, {"tx_failed", bs.tx_failed}, {"rx_frames", bs.rx_frames},
+                    {"rx_error_frames", bs.rx_error_frames}, {"rx_ignored", bs.rx_ignored}, {"rx_dropped", bs.rx_dropped}};
+    st["faults"] = ctl.faults();
+    st["fault_names"] = fault_names(ctl.faults());
+    st["first_fault_t_s"] = rec.first_fault_t_s;
+    write_text(out_dir + "/ctrl_stats.json", st.dump(2) + "\n");
+
+    std::printf("repetita-ctrl: %s %s, %lld ticks in %.2f s (%.0f ticks/s), faults %s; frames: stale/repeated feedback "
+                "%llu/%llu, bad %llu (unknown id %llu, length %llu, value %llu), error frames %llu\n",
+                mode.c_str(), table->name, done_ticks, wall_s, timing["ticks_per_s"].get<double>(),
+                fault_names(ctl.faults()).c_str(), static_cast<unsigned long long>(c.feedback_stale),
+                static_cast<unsigned long long>(c.feedback_repeated),
+                static_cast<unsigned long long>(c.bad_unknown_id + c.bad_length + c.bad_value),
+                static_cast<unsigned long long>(c.bad_unknown_id), static_cast<unsigned long long>(c.bad_length),
+                static_cast<unsigned long long>(c.bad_value), static_cast<unsigned long long>(bs.rx_error_frames));
+    if (realtime) {
+      const auto& l = timing["wake_lateness"];
+      std::printf("repetita-ctrl: wake-up lateness p50 %.0f us, p99 %.0f us, max %.0f us; missed deadlines %lld\n",
+                  l["p50_us"].get<double>(), l["p99_us"].get<double>(), l["max_us"].get<double>(), missed);
+    }
+    if (g_signal != 0) return 1;
+    return ctl.ok() ? 0 : 3;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "repetita-ctrl: %s\n", e.what());
+    return 1;
+  }
+}

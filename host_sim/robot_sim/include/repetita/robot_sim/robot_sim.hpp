@@ -1,0 +1,105 @@
+// The simulated robot as CAN nodes: three joint drives (nodes 1..3) on one bus sharing
+// one true plant (docs/protocol.md). Event-driven and transport-free: the caller feeds
+// every received frame to on_frame() and calls poll() when next_deadline_ns() passes;
+// frames go out through the `send` callback. repetita-sim runs it on a SocketCAN
+// socket; the SIL codec-loopback mode runs the same object on an in-process
+// LoopbackBus port, so both paths execute the same code on the same values.
+//
+// Per drive (CiA 301 / ODrive-like behaviour):
+//   - on SYNC c: samples the plant (scenario's measurement model) and answers with
+//     Feedback(c) while operational;
+//   - on VoltageCmd with counter == the last SYNC: applies it at once and holds it;
+//     repeated (second with the same counter) or stale counters are counted, ignored;
+//   - watchdog: no valid command for `watchdog_s` (wall/monotonic time) -> 0 V,
+//     feedback status bit1, EMCY 0x8250 once, heartbeat state pre-operational (127);
+//     a new NMT Start resumes;
+//   - heartbeat every `heartbeat_s`; NMT start/stop/pre-op honoured.
+// Plant time: the plant advances at each SYNC by the period that just ended, with
+// the voltage held during it (lockstep: exactly sigma per SYNC step and the command
+// of tick k for the whole of period k, as in the SIL loop; real time: the measured
+// wall interval between SYNCs, with the previous voltage until the commands of the
+// tick arrived and the new one after).
+#pragma once
+
+#include "repetita/gaingen/generate.hpp"
+#include "repetita/hal/can_frame.hpp"
+#include "repetita/hal/status.hpp"
+#include "repetita/scenario/scenario.hpp"
+#include "repetita/sil/sil.hpp"
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+
+namespace repetita::robot_sim {
+
+struct Options {
+  bool realtime = false;       // plant advances by the measured wall interval
+  double watchdog_s = 0.1;     // no valid command for this long -> 0 V (per drive)
+  double heartbeat_s = 0.1;    // heartbeat period
+  long long max_ticks = -1;    // stop after this many SYNC ticks (-1: no limit)
+  double idle_exit_s = 2.0;    // every drive tripped and no SYNC for this long -> exit
+  // Fault injection (tests): every N-th tick drive 1 also sends a stale feedback
+  // (previous counter) before and a repeated one (same counter) after the real one,
+  // both with a wrong position; 0 = off. A correct controller ignores both.
+  int inject_every = 0;
+};
+
+// Why the simulation ended (process exit status: 0 for the first three, 3 otherwise).
+enum class End { kRunning, kNmtStop, kControllerStopped, kMaxTicks, kControllerLost };
+const char* end_name(End e);
+
+struct Counters {
+  std::uint64_t syncs = 0;
+  std::uint64_t sync_lost = 0;          // SYNC counter stepped by > 1
+  std::uint64_t sync_repeated = 0;      // SYNC counter stepped by 0 (ignored)
+  std::uint64_t commands_applied = 0;
+  std::uint64_t commands_repeated = 0;  // second command with the current counter
+  std::uint64_t commands_stale = 0;     // command whose counter is not the last SYNC
+  std::uint64_t commands_not_operational = 0;
+  std::uint64_t bad_unknown_id = 0;
+  std::uint64_t bad_length = 0;
+  std::uint64_t bad_value = 0;          // out of range / not finite
+  std::uint64_t other_frames = 0;       // valid frames not for the drives (feedback, EMCY of others)
+  std::uint64_t watchdog_trips = 0;
+  std::uint64_t feedback_encode_failed = 0;
+  std::uint64_t send_failed = 0;
+  std::uint64_t injected = 0;
+  std::uint64_t controller_emcy = 0;
+};
+
+class RobotSim {
+ public:
+  using SendFn = std::function<hal::Status(const hal::CanFrame&)>;
+
+  // `table` gives the trajectory q_d (the scenario's controller configuration) for the
+  // truth error, as in SIL. Throws like sil::run on bad scenarios.
+  RobotSim(const scenario::Scenario& sc, const gaingen::GeneratedTable& table, Options opt, SendFn send);
+  ~RobotSim();
+  RobotSim(const RobotSim&) = delete;
+  RobotSim& operator=(const RobotSim&) = delete;
+
+  void start(std::uint64_t now_ns);  // boot-up heartbeats, then pre-operational
+  void on_frame(const hal::CanFrame& f, std::uint64_t now_ns);
+  void poll(std::uint64_t now_ns);   // watchdogs, heartbeats, idle exit
+  std::uint64_t next_deadline_ns() const;
+
+  End end() const;
+  const Counters& counters() const;
+  long long ticks() const;  // SYNC ticks sampled so far
+
+  // Closes the last period and returns the plant truth (trace rows 0..ticks-1, the
+  // summary with the same keys and rules as SIL). Call once, after end() != kRunning
+  // or when the caller gives up.
+  sil::Run finish();
+
+  // One line per watchdog trip / EMCY / NMT event, for the run's events log.
+  const std::string& events() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> p_;
+};
+
+}  // namespace repetita::robot_sim

@@ -1,0 +1,167 @@
+// repetita-sim: the simulated robot (three joint drives sharing the true plant) as CAN
+// nodes on a SocketCAN interface. Runs until the controller stops it (NMT stop or its
+// heartbeat "stopped"), --duration is reached, or the controller is lost (every drive's
+// watchdog tripped and no SYNC for --idle-exit-s). Writes the plant truth to
+// DIR/trace.csv and DIR/summary.json (same keys as repetita-sil), DIR/sim_stats.json
+// (frame counters, end reason) and DIR/events.log.
+#include "repetita/can/socketcan.hpp"
+#include "repetita/model/toml_fields.hpp"
+#include "repetita/robot_sim/robot_sim.hpp"
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <csignal>
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <string>
+
+#include <time.h>
+
+namespace {
+
+volatile std::sig_atomic_t g_signal = 0;
+void on_signal(int s) { g_signal = s; }
+
+std::uint64_t realtime_now_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<std::uint64_t>(ts.tv_sec) * 1'000'000'000u + static_cast<std::uint64_t>(ts.tv_nsec);
+}
+
+void write_text(const std::string& path, const std::string& text) {
+  std::ofstream f(path);
+  if (!f) throw std::runtime_error(path + ": cannot open for writing");
+  f << text;
+  if (!f) throw std::runtime_error(path + ": write failed");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  namespace rs = repetita::robot_sim;
+  CLI::App app{"repetita-sim: the simulated robot (three joint drives + true plant) on a CAN bus"};
+  std::string iface = "vcan0", scenario_path, out_dir, mode = "lockstep", controller;
+  double duration_s = -1.0;
+  rs::Options opt;
+  app.add_option("--iface", iface, "CAN interface")->capture_default_str();
+  app.add_option("--scenario", scenario_path, "scenario TOML (gains/sim*.toml)")->required();
+  app.add_option("--out", out_dir, "output directory")->required();
+  app.add_option("--mode", mode, "lockstep | realtime")->check(CLI::IsMember({"lockstep", "realtime"}))->capture_default_str();
+  app.add_option("--controller", controller, "controller TOML replacing the scenario's (trajectory for the error)");
+  app.add_option("--duration", duration_s, "stop after this many seconds of SYNC ticks (default: when the controller stops)");
+  app.add_option("--watchdog-s", opt.watchdog_s, "drive watchdog: no valid command for this long -> 0 V")->capture_default_str();
+  app.add_option("--idle-exit-s", opt.idle_exit_s, "exit when every drive is off and no SYNC came for this long")->capture_default_str();
+  std::string bus_log;
+  app.add_option("--bus-log", bus_log, "also log every frame this node sends or receives, candump -L format "
+                 "(faster than a candump process in UML; error/RTR/29-bit frames are counted, not logged)");
+  app.add_option("--inject-every", opt.inject_every, "test: every N ticks drive 1 also sends a stale and a repeated feedback with a wrong position")->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  opt.realtime = mode == "realtime";
+
+  try {
+    const auto sc = repetita::scenario::load_scenario(scenario_path);
+    const auto table = repetita::sil::scenario_table(sc, controller);
+    if (duration_s >= 0) {
+      opt.max_ticks = std::llround(duration_s / static_cast<double>(table.header.sigma_s)) + 1;
+    }
+    std::error_code ec;
+    std::filesystem::create_directories(out_dir, ec);
+    if (ec) {
+      std::fprintf(stderr, "repetita-sim: --out %s: cannot create directory: %s\n", out_dir.c_str(), ec.message().c_str());
+      return 2;
+    }
+    // No receive filter: every frame is classified by the codec so that unknown ids,
+    // wrong lengths and bad values are counted, not silently filtered by the kernel.
+    repetita::can::SocketCanOptions so;
+    std::string err;
+    auto bus = repetita::can::SocketCan::open(iface, so, err);
+    if (!bus) {
+      std::fprintf(stderr, "repetita-sim: %s\n", err.c_str());
+      return 2;
+    }
+    std::unique_ptr<std::FILE, int (*)(std::FILE*)> log(nullptr, &std::fclose);
+    if (!bus_log.empty()) {
+      log.reset(std::fopen(bus_log.c_str(), "w"));
+      if (!log) {
+        std::fprintf(stderr, "repetita-sim: --bus-log %s: cannot open for writing\n", bus_log.c_str());
+        return 2;
+      }
+      std::setvbuf(log.get(), nullptr, _IOFBF, 1 << 20);
+    }
+    auto log_frame = [&](std::uint64_t realtime_ns, const repetita::hal::CanFrame& f) {
+      if (log) std::fprintf(log.get(), "%s\n", repetita::can::candump_line(realtime_ns, iface, f).c_str());
+    };
+    rs::RobotSim sim(sc, table, opt, [&](const repetita::hal::CanFrame& f) {
+      const auto st = bus->send(f);
+      if (st == repetita::hal::Status::kOk && log) log_frame(realtime_now_ns(), f);
+      return st;
+    });
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+    using repetita::can::monotonic_now_ns;
+    sim.start(monotonic_now_ns());
+    int status = 0;
+    while (sim.end() == rs::End::kRunning && g_signal == 0) {
+      repetita::hal::CanFrame f{};
+      repetita::can::RxInfo rx;
+      const auto st = bus->receive(f, sim.next_deadline_ns(), rx);
+      const std::uint64_t now = monotonic_now_ns();
+      if (st == repetita::hal::Status::kOk) {
+        if (log) log_frame(rx.kernel_time_ns != 0 ? rx.kernel_time_ns : realtime_now_ns(), f);
+        sim.on_frame(f, now);
+      } else if (st == repetita::hal::Status::kError) {
+        std::fprintf(stderr, "repetita-sim: %s\n", bus->last_error().c_str());
+        status = 1;
+        break;
+      }
+      sim.poll(now);
+    }
+    const rs::End end = sim.end();
+    if (status == 0 && (g_signal != 0 || end == rs::End::kControllerLost)) status = 3;
+
+    const auto run = sim.finish();
+    repetita::sil::write_trace_csv(run.trace, out_dir + "/trace.csv");
+    repetita::sil::write_summary_json(run.summary, out_dir + "/summary.json");
+    const auto& c = sim.counters();
+    const auto& bs = bus->stats();
+    nlohmann::json j;
+    j["end"] = g_signal != 0 ? std::string("signal") : std::string(rs::end_name(end));
+    j["mode"] = mode;
+    j["ticks"] = run.summary.ticks;
+    j["watchdog_s"] = opt.watchdog_s;
+    j["frames"] = {{"syncs", c.syncs}, {"sync_lost", c.sync_lost}, {"sync_repeated", c.sync_repeated},
+                   {"commands_applied", c.commands_applied}, {"commands_repeated", c.commands_repeated},
+                   {"commands_stale", c.commands_stale}, {"commands_not_operational", c.commands_not_operational},
+                   {"bad_unknown_id", c.bad_unknown_id}, {"bad_length", c.bad_length}, {"bad_value", c.bad_value},
+                   {"other_frames", c.other_frames}, {"feedback_encode_failed", c.feedback_encode_failed},
+                   {"send_failed", c.send_failed}, {"injected", c.injected}, {"controller_emcy", c.controller_emcy}};
+    j["watchdog_trips"] = c.watchdog_trips;
+    j["socket"] = {{"tx_frames", bs.tx_frames}, {"tx_failed", bs.tx_failed}, {"rx_frames", bs.rx_frames},
+                   {"rx_error_frames", bs.rx_error_frames}, {"rx_ignored", bs.rx_ignored}, {"rx_dropped", bs.rx_dropped}};
+    write_text(out_dir + "/sim_stats.json", j.dump(2) + "\n");
+    write_text(out_dir + "/events.log", sim.events());
+    const auto& s = run.summary;
+    std::printf("repetita-sim: %s after %lld ticks: plant max|e| = [%.3g, %.3g, %.3g] rad; bad frames %llu "
+                "(unknown id %llu, length %llu, value %llu, error frames %llu), stale/repeated commands %llu/%llu, "
+                "watchdog trips %llu\n",
+                j["end"].get<std::string>().c_str(), s.ticks, s.max_abs_error_rad[0], s.max_abs_error_rad[1],
+                s.max_abs_error_rad[2],
+                static_cast<unsigned long long>(c.bad_unknown_id + c.bad_length + c.bad_value + bs.rx_error_frames + bs.rx_ignored),
+                static_cast<unsigned long long>(c.bad_unknown_id), static_cast<unsigned long long>(c.bad_length),
+                static_cast<unsigned long long>(c.bad_value), static_cast<unsigned long long>(bs.rx_error_frames),
+                static_cast<unsigned long long>(c.commands_stale), static_cast<unsigned long long>(c.commands_repeated),
+                static_cast<unsigned long long>(c.watchdog_trips));
+    if (status == 3) std::fprintf(stderr, "repetita-sim: ended without a controller stop (%s)\n", j["end"].get<std::string>().c_str());
+    return status;
+  } catch (const repetita::config::ConfigError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "repetita-sim: %s\n", e.what());
+    return 1;
+  }
+}

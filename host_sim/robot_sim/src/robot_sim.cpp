@@ -1,0 +1,424 @@
+#include "repetita/robot_sim/robot_sim.hpp"
+
+#include "repetita/can/protocol.hpp"
+#include "repetita/model/toml_fields.hpp"
+#include "repetita/sim/plant.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <stdexcept>
+#include <vector>
+
+namespace repetita::robot_sim {
+
+namespace can = repetita::can;
+using sil::Vec3;
+
+const char* end_name(End e) {
+  switch (e) {
+    case End::kRunning: return "running";
+    case End::kNmtStop: return "nmt_stop";
+    case End::kControllerStopped: return "controller_heartbeat_stopped";
+    case End::kMaxTicks: return "max_ticks";
+    case End::kControllerLost: return "controller_lost";
+  }
+  return "unknown";
+}
+
+namespace {
+
+sim::MeasurementOptions measurement_options(const scenario::Scenario& sc) {
+  sim::MeasurementOptions o;
+  o.position = sc.position == scenario::PositionSensor::kExact ? sim::MeasurementOptions::Position::exact
+                                                               : sim::MeasurementOptions::Position::encoder;
+  o.counts_per_rev = sc.counts_per_rev;
+  o.velocity = sc.velocity == scenario::VelocitySensor::kExact
+                   ? sim::MeasurementOptions::Velocity::exact
+                   : sim::MeasurementOptions::Velocity::backward_difference;
+  return o;
+}
+
+std::uint64_t seconds_to_ns(double s) { return static_cast<std::uint64_t>(std::llround(s * 1e9)); }
+
+struct Drive {
+  can::NmtState state = can::NmtState::kBootUp;
+  std::uint64_t last_valid_ns = 0;  // last valid command (or NMT start)
+  bool watchdog = false;            // tripped since the last NMT start
+  bool got_command = false;         // a valid command for the current SYNC arrived
+};
+
+}  // namespace
+
+struct RobotSim::Impl {
+  Impl(const scenario::Scenario& s, const gaingen::GeneratedTable& table, Options o, SendFn fn)
+      : sc(s),
+        opt(o),
+        send(std::move(fn)),
+        sigma_s(static_cast<double>(table.header.sigma_s)),
+        v_max_v(static_cast<double>(table.header.v_max_v)),
+        meas(measurement_options(s)),
+        dist(s.disturbance_seed, s.disturbance_amplitude_v, s.disturbance_hold_s) {
+    table_name = table.name;
+    riccati = table.diag.riccati;
+    stride = static_cast<int>(table.header.stride);
+    q_d.reserve(table.full.size());
+    qd_d.reserve(table.full.size());
+    for (const auto& d : table.full) {
+      q_d.push_back(d.q_d);
+      qd_d.push_back(d.qd_d);
+    }
+    const model::RobotParams truth = model::load_robot(sc.true_robot).nominal(sc.true_scale);
+    const Vec3 q0 = sc.start_on_trajectory ? q_d.front() : sc.q0_rad;
+    const Vec3 qd0 = sc.start_on_trajectory ? qd_d.front() : sc.qd0_radps;
+    sim::PlantOptions popt;
+    popt.inductance = sc.inductance;
+    popt.substeps = sc.substeps;
+    plant = std::make_unique<sim::Plant>(truth, popt, q0, qd0);
+  }
+
+  void emit(const hal::CanFrame& f) {
+    if (send(f) != hal::Status::kOk) ++c.send_failed;
+  }
+  void heartbeat(int j) {
+    hal::CanFrame f{};
+    if (can::encode(can::drive_node(static_cast<std::uint8_t>(j)), can::Heartbeat{drives[j].state}, f)) emit(f);
+  }
+  void log(std::uint64_t now_ns, const std::string& what) {
+    char head[64];
+    std::snprintf(head, sizeof head, "%.6f tick %lld: ", static_cast<double>(now_ns) * 1e-9, k);
+    events += head + what + "\n";
+  }
+
+  double tick_time_s(long long tick) const { return static_cast<double>(tick) * sigma_s; }
+
+  void on_sync(std::uint8_t counter, std::uint64_t now_ns) {
+    const int steps = last_sync == 0 ? 1 : can::sync_counter_steps(last_sync, counter);
+    if (steps == 0) {
+      ++c.sync_repeated;
+      return;
+    }
+    ++c.syncs;
+    if (steps > 1) c.sync_lost += static_cast<std::uint64_t>(steps - 1);
+    if (synced) {
+      close_period(now_ns, steps);
+      k += steps;
+    } else {
+      k = 0;
+      synced = true;
+    }
+    last_sync = counter;
+    last_sync_ns = now_ns;
+    if (opt.max_ticks >= 0 && k >= opt.max_ticks) {
+      if (result == End::kRunning) result = End::kMaxTicks;
+      have_sample = false;
+      return;
+    }
+    // Sample on SYNC (the scenario's measurement model) and answer.
+    const double t_s = opt.realtime ? plant->time_s() : tick_time_s(k);
+    const sim::Measurement m = meas.measure(*plant);
+    const std::size_t idx = static_cast<std::size_t>(k % static_cast<long long>(q_d.size()));
+    const sim::State& x = plant->state();
+    pending.t_s = tick_time_s(k);
+    pending.q_d_rad = q_d[idx];
+    pending.q_rad = x.q_rad;
+    pending.e_rad = q_d[idx] - x.q_rad;
+    pending.ed_radps = qd_d[idx] - x.qd_radps;
+    pending.xi_v = dist.at(t_s);
+    pending.u1_v.setZero();
+    pending.u2_v.setZero();
+    pending.V_v = V_v;
+    have_sample = true;
+    V_before = V_v;
+    commands_this_tick = 0;
+    commands_done_ns = 0;
+    const bool inject = opt.inject_every > 0 && k % opt.inject_every == 0;
+    for (int j = 0; j < 3; ++j) {
+      drives[j].got_command = false;
+      if (drives[j].state != can::NmtState::kOperational) continue;
+      const std::uint8_t node = can::drive_node(static_cast<std::uint8_t>(j));
+      can::DriveFeedback fb{m.q_rad[j], m.qd_radps[j], 0, counter};
+      hal::CanFrame f{};
+      if (!can::encode(node, fb, f)) {
+        ++c.feedback_encode_failed;
+        continue;
+      }
+      if (inject && j == 0 && prev_sync != 0) {
+        // A stale feedback (the previous tick's counter) with a wrong position first...
+        can::DriveFeedback bad{m.q_rad[j] + 0.1, 0.0, 0, prev_sync};
+        hal::CanFrame g{};
+        if (can::encode(node, bad, g)) {
+          emit(g);
+          ++c.injected;
+        }
+      }
+      emit(f);
+      if (inject && j == 0) {
+        // ...and a repeated one (same counter) after the real one.
+        can::DriveFeedback bad{m.q_rad[j] + 0.1, 0.0, 0, counter};
+        hal::CanFrame g{};
+        if (can::encode(node, bad, g)) {
+          emit(g);
+          ++c.injected;
+        }
+      }
+    }
+    prev_sync = counter;
+  }
+
+  // Integrates the period from the last sample to this SYNC with the held voltages
+  // and finishes its trace row.
+  void close_period(std::uint64_t now_ns, int steps) {
+    const Vec3 xi = pending.xi_v;
+    if (!opt.realtime) {
+      for (int i = 0; i < steps; ++i) plant->step(V_v, xi, sigma_s);
+    } else {
+      const double dt = static_cast<double>(now_ns - last_sync_ns) * 1e-9;
+      const double before = commands_done_ns > last_sync_ns
+                                ? std::min(dt, static_cast<double>(commands_done_ns - last_sync_ns) * 1e-9)
+                                : 0.0;
+      if (before > 0.0) plant->step(V_before, xi, before);
+      if (dt - before > 0.0) plant->step(V_v, xi, dt - before);
+    }
+    record_pending();
+  }
+
+  void record_pending() {
+    if (!have_sample) return;
+    trace.push_back(pending);
+    if (pending.V_v.cwiseAbs().maxCoeff() >= v_max_v - 1e-6) ++saturated;
+    have_sample = false;
+  }
+
+  void on_command(std::uint8_t node, const can::VoltageCommand& cmd, std::uint64_t now_ns) {
+    const int j = can::joint_of_node(node);
+    Drive& d = drives[j];
+    if (d.state != can::NmtState::kOperational) {
+      ++c.commands_not_operational;
+      return;
+    }
+    if (last_sync == 0 || cmd.sync_counter != last_sync) {
+      ++c.commands_stale;
+      return;
+    }
+    if (d.got_command) {
+      ++c.commands_repeated;
+      return;
+    }
+    d.got_command = true;
+    d.last_valid_ns = now_ns;
+    V_v[j] = cmd.voltage_v;
+    if (have_sample) pending.V_v = V_v;
+    ++c.commands_applied;
+    if (++commands_this_tick == 3) commands_done_ns = now_ns;
+  }
+
+  void on_nmt(const can::NmtCommand& n, std::uint64_t now_ns) {
+    bool all_stopped = true;
+    for (int j = 0; j < 3; ++j) {
+      const std::uint8_t node = can::drive_node(static_cast<std::uint8_t>(j));
+      Drive& d = drives[j];
+      if (n.node == 0 || n.node == node) {
+        switch (n.command) {
+          case can::NmtCommandSpecifier::kStart:
+            d.state = can::NmtState::kOperational;
+            d.last_valid_ns = now_ns;
+            d.watchdog = false;
+            break;
+          case can::NmtCommandSpecifier::kStop:
+            d.state = can::NmtState::kStopped;
+            V_v[j] = 0.0;
+            break;
+          default:  // pre-operational, reset node / communication: outputs off
+            d.state = can::NmtState::kPreOperational;
+            V_v[j] = 0.0;
+            break;
+        }
+        heartbeat(j);
+      }
+      all_stopped = all_stopped && d.state == can::NmtState::kStopped;
+    }
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "NMT command 0x%02x node %u", static_cast<unsigned>(n.command), n.node);
+    log(now_ns, buf);
+    if (all_stopped && result == End::kRunning) result = End::kNmtStop;
+  }
+
+  void on_frame(const hal::CanFrame& f, std::uint64_t now_ns) {
+    can::Message msg{};
+    const can::CodecResult r = can::decode(f, msg);
+    if (!r) {
+      switch (r.status) {
+        case can::CodecStatus::kUnknownId: ++c.bad_unknown_id; break;
+        case can::CodecStatus::kWrongLength: ++c.bad_length; break;
+        default: ++c.bad_value; break;
+      }
+      return;
+    }
+    switch (msg.kind) {
+      case can::MessageKind::kSync: on_sync(msg.sync.counter, now_ns); break;
+      case can::MessageKind::kCommand: on_command(msg.node, msg.command, now_ns); break;
+      case can::MessageKind::kNmt: on_nmt(msg.nmt, now_ns); break;
+      case can::MessageKind::kHeartbeat:
+        if (msg.node == can::kControllerNode && msg.heartbeat.state == can::NmtState::kStopped &&
+            result == End::kRunning && saw_controller_operational) {
+          log(now_ns, "controller heartbeat: stopped");
+          result = End::kControllerStopped;
+        } else if (msg.node == can::kControllerNode && msg.heartbeat.state == can::NmtState::kOperational) {
+          saw_controller_operational = true;
+        } else if (msg.node != can::kControllerNode) {
+          ++c.other_frames;
+        }
+        break;
+      case can::MessageKind::kEmcy:
+        if (msg.node == can::kControllerNode) {
+          ++c.controller_emcy;
+          const std::uint32_t word = static_cast<std::uint32_t>(msg.emcy.vendor_code) |
+                                     (msg.emcy.vendor_detail << 8);
+          if (msg.emcy.error_code != can::kEmcyNoError) {
+            controller_faults |= word;
+            if (first_fault_t_s < 0) first_fault_t_s = tick_time_s(k);
+          }
+          char buf[96];
+          std::snprintf(buf, sizeof buf, "controller EMCY 0x%04x faults 0x%x", msg.emcy.error_code, word);
+          log(now_ns, buf);
+        } else {
+          ++c.other_frames;
+        }
+        break;
+      default: ++c.other_frames; break;
+    }
+  }
+
+  void poll(std::uint64_t now_ns) {
+    const std::uint64_t wd_ns = seconds_to_ns(opt.watchdog_s);
+    for (int j = 0; j < 3; ++j) {
+      Drive& d = drives[j];
+      if (d.state != can::NmtState::kOperational || now_ns - d.last_valid_ns < wd_ns) continue;
+      // Watchdog: 0 V at once, EMCY 0x8250 once, pre-operational (CiA 301 0x1029).
+      const double late_s = static_cast<double>(now_ns - d.last_valid_ns) * 1e-9;
+      V_v[j] = 0.0;
+      if (have_sample) pending.V_v = V_v;
+      d.watchdog = true;
+      d.state = can::NmtState::kPreOperational;
+      ++c.watchdog_trips;
+      const std::uint8_t node = can::drive_node(static_cast<std::uint8_t>(j));
+      can::Emcy e{can::kEmcyRpdoTimeout, static_cast<std::uint8_t>(can::kErrRegGeneric | can::kErrRegCommunication),
+                  0, last_sync, static_cast<std::uint32_t>(std::min(late_s * 1e3, 16777215.0))};
+      hal::CanFrame f{};
+      if (can::encode(node, e, f)) emit(f);
+      heartbeat(j);
+      char buf[96];
+      std::snprintf(buf, sizeof buf, "drive %u watchdog: no valid command for %.1f ms -> 0 V", node, late_s * 1e3);
+      log(now_ns, buf);
+    }
+    if (now_ns >= next_heartbeat_ns) {
+      for (int j = 0; j < 3; ++j) heartbeat(j);
+      next_heartbeat_ns = now_ns + seconds_to_ns(opt.heartbeat_s);
+    }
+    bool any_operational = false;
+    for (const Drive& d : drives) any_operational = any_operational || d.state == can::NmtState::kOperational;
+    if (!any_operational && c.syncs > 0 && result == End::kRunning &&
+        now_ns - last_sync_ns >= seconds_to_ns(opt.idle_exit_s)) {
+      log(now_ns, "no drive operational and no SYNC: controller lost");
+      result = End::kControllerLost;
+    }
+  }
+
+  std::uint64_t next_deadline() const {
+    std::uint64_t t = next_heartbeat_ns;
+    const std::uint64_t wd_ns = seconds_to_ns(opt.watchdog_s);
+    bool any_operational = false;
+    for (const Drive& d : drives) {
+      if (d.state == can::NmtState::kOperational) {
+        any_operational = true;
+        t = std::min(t, d.last_valid_ns + wd_ns);
+      }
+    }
+    if (!any_operational && c.syncs > 0) t = std::min(t, last_sync_ns + seconds_to_ns(opt.idle_exit_s));
+    return t;
+  }
+
+  sil::Run finish() {
+    record_pending();
+    sil::Run out;
+    out.trace = std::move(trace);
+    sil::Summary& s = out.summary;
+    s.scenario = sc.name;
+    s.controller = table_name;
+    s.riccati = riccati;
+    s.stride = stride;
+    s.tdc = sc.tdc;
+    s.sigma_s = sigma_s;
+    s.duration_s = out.trace.empty() ? 0.0 : out.trace.back().t_s;
+    s.ticks = static_cast<long long>(out.trace.size());
+    s.saturated_ticks = saturated;
+    s.faults = controller_faults;
+    s.first_fault_t_s = first_fault_t_s;
+    sil::summarize(out.trace, s);
+    return out;
+  }
+
+  scenario::Scenario sc;
+  Options opt;
+  SendFn send;
+  double sigma_s;
+  double v_max_v;
+  std::string table_name, riccati;
+  int stride = 1;
+  std::vector<Vec3> q_d, qd_d;
+  std::unique_ptr<sim::Plant> plant;
+  sim::MeasurementModel meas;
+  sim::DisturbanceGenerator dist;
+
+  std::array<Drive, 3> drives{};
+  Vec3 V_v = Vec3::Zero();       // held voltages (what the motors get now)
+  Vec3 V_before = Vec3::Zero();  // held before this tick's commands (real time)
+  int commands_this_tick = 0;
+  std::uint64_t commands_done_ns = 0;
+  std::uint8_t last_sync = 0, prev_sync = 0;
+  std::uint64_t last_sync_ns = 0;
+  std::uint64_t next_heartbeat_ns = 0;
+  long long k = 0;
+  bool have_sample = false;
+  bool synced = false;  // a first SYNC was seen (tick 0)
+  bool saw_controller_operational = false;
+  sil::TraceRow pending{};
+  std::vector<sil::TraceRow> trace;
+  long long saturated = 0;
+  unsigned controller_faults = 0;
+  double first_fault_t_s = -1.0;
+  End result = End::kRunning;
+  Counters c;
+  std::string events;
+};
+
+RobotSim::RobotSim(const scenario::Scenario& sc, const gaingen::GeneratedTable& table, Options opt, SendFn send)
+    : p_(std::make_unique<Impl>(sc, table, opt, std::move(send))) {
+  if (!(opt.watchdog_s > 0.0) || !(opt.heartbeat_s > 0.0)) {
+    throw std::invalid_argument("watchdog_s and heartbeat_s must be > 0");
+  }
+}
+RobotSim::~RobotSim() = default;
+
+void RobotSim::start(std::uint64_t now_ns) {
+  for (int j = 0; j < 3; ++j) {
+    p_->drives[j].state = can::NmtState::kBootUp;
+    p_->heartbeat(j);
+    p_->drives[j].state = can::NmtState::kPreOperational;
+  }
+  p_->next_heartbeat_ns = now_ns;
+  p_->log(now_ns, "drives 1..3 booted (pre-operational)");
+}
+void RobotSim::on_frame(const hal::CanFrame& f, std::uint64_t now_ns) { p_->on_frame(f, now_ns); }
+void RobotSim::poll(std::uint64_t now_ns) { p_->poll(now_ns); }
+std::uint64_t RobotSim::next_deadline_ns() const { return p_->next_deadline(); }
+End RobotSim::end() const { return p_->result; }
+const Counters& RobotSim::counters() const { return p_->c; }
+long long RobotSim::ticks() const { return p_->k; }
+sil::Run RobotSim::finish() { return p_->finish(); }
+const std::string& RobotSim::events() const { return p_->events; }
+
+}  // namespace repetita::robot_sim

@@ -1,0 +1,259 @@
+#!/usr/bin/python3
+"""Plant-in-the-loop tests over vcan0 (tools/hil, through tools/with-vcan: UML here).
+
+usage: hil_test.py CASE --build DIR --work DIR [--native-only] [--duration S]
+
+CASE
+  lockstep  sim2 over vcan0 in lockstep = the SIL codec-loopback run: max_abs_error_rad
+            to 1e-9 relative and the same voltage sequence; the candump log decoded with
+            the DBC by python-can + canmatrix gives the voltages and positions of the
+            plant trace.
+  inject    the same run with bad frames injected with cansend (wrong length, unknown
+            ids, out-of-range values, error/RTR/29-bit frames) and stale/repeated
+            feedback and commands with wrong values from the processes: all counted,
+            the outcome identical to the SIL run.
+  faults    kill repetita-sim mid-run: the controller latches feedback_missing and
+            sends 0 V within 3 ticks; kill repetita-ctrl mid-run: every drive is at 0 V
+            (EMCY 0x8250, heartbeat pre-operational) within its watchdog time.
+  realtime  a 10 s real-time run completes without a latched fault (tolerances loosened
+            for User-Mode Linux, which is not a real-time kernel); tracking error and
+            timing are printed, not asserted.
+Exit 77 (ctest skip) where neither CAN nor User-Mode Linux is available or with
+--native-only on a host without CAN (sanitizer builds).
+"""
+import argparse
+import json
+import logging
+import math
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+logging.disable(logging.CRITICAL)  # canmatrix: "xls is not supported" etc.
+import can  # noqa: E402  python3-can: reads the candump -L log
+import canmatrix.formats  # noqa: E402  python3-canmatrix: decodes with the DBC
+
+ROOT = Path(__file__).resolve().parents[2]
+DBC = ROOT / "docs" / "repetita.dbc"
+SCENARIO = ROOT / "gains" / "sim2.toml"
+ERRORS = []
+
+
+def check(cond, what):
+    print(("ok    " if cond else "FAIL  ") + what)
+    if not cond:
+        ERRORS.append(what)
+
+
+def run(cmd, **kw):
+    print("$ " + " ".join(str(c) for c in cmd), flush=True)
+    return subprocess.run([str(c) for c in cmd], cwd=ROOT, **kw)
+
+
+def hil(a, out, *extra):
+    cmd = [ROOT / "tools" / "hil", "--scenario", SCENARIO, "--out", out, "--build", a.build, "--no-plots",
+           "--timeout", "400", *extra]
+    if a.native_only:
+        cmd.append("--native-only")
+    r = run(cmd)
+    if r.returncode == 77:
+        print("SKIP: tools/with-vcan skipped the run (no CAN on this host and --native-only: sanitizer build)")
+        sys.exit(77)
+    return r.returncode
+
+
+def sil_codec(a, out, duration):
+    r = run([Path(a.build) / "bin" / "repetita-sil", "--codec-loopback", "--scenario", SCENARIO,
+             "--duration", duration, "--out", out, "--no-plots"])
+    if r.returncode != 0:
+        sys.exit("repetita-sil --codec-loopback failed")
+    return out
+
+
+def load_trace(path):
+    with open(path) as fh:
+        head = fh.readline().strip().split(",")
+        rows = [[float(x) for x in line.split(",")] for line in fh]
+    return {name: [r[i] for r in rows] for i, name in enumerate(head)}
+
+
+def bus_ticks(log_path):
+    """Decodes bus.log with the DBC: per SYNC (in bus order) the feedback and commands
+    carrying its counter, plus every EMCY / heartbeat with its time."""
+    db = canmatrix.formats.loadp_flat(str(DBC))
+    ticks, emcy, hb, last_cmd_t = [], [], [], {}
+    for msg in can.io.CanutilsLogReader(str(log_path)):
+        if msg.is_error_frame or msg.is_remote_frame or msg.is_extended_id:
+            continue
+        frame = db.frame_by_id(canmatrix.ArbitrationId(msg.arbitration_id))
+        if frame is None or frame.size != len(msg.data):
+            continue  # injected bad frames
+        try:
+            sig = {k: float(v.phys_value) for k, v in frame.decode(bytes(msg.data)).items()}
+        except Exception:  # noqa: BLE001  a frame canmatrix cannot decode is a bad frame
+            continue
+        name = frame.name
+        if name == "SYNC":
+            if not 1 <= sig["SyncCounter"] <= 240:
+                continue
+            ticks.append({"counter": int(sig["SyncCounter"]), "t": msg.timestamp, "q": {}, "V": {}})
+        elif name.startswith("Feedback_Drive") and ticks and int(sig["SyncCounter"]) == ticks[-1]["counter"]:
+            j = int(name[-1]) - 1
+            ticks[-1]["q"].setdefault(j, sig["Position"])  # first one: the real drive's
+        elif name.startswith("VoltageCmd_Drive"):
+            j = int(name[-1]) - 1
+            if ticks and int(sig["SyncCounter"]) == ticks[-1]["counter"]:
+                ticks[-1]["V"].setdefault(j, sig["Voltage"])
+                last_cmd_t[j] = msg.timestamp
+        elif name.startswith("EMCY"):
+            emcy.append((msg.timestamp, name, int(sig["EmcyErrorCode"])))
+        elif name.startswith("Heartbeat"):
+            hb.append((msg.timestamp, name, int(sig["NmtState"])))
+    return ticks, emcy, hb, last_cmd_t
+
+
+def compare_with_sil(sil_dir, hil_dir, label):
+    s = json.loads((sil_dir / "summary.json").read_text())
+    h = json.loads((hil_dir / "summary.json").read_text())
+    for j in range(3):
+        a_, b_ = s["max_abs_error_rad"][j], h["max_abs_error_rad"][j]
+        check(abs(a_ - b_) <= 1e-9 * abs(a_), f"{label}: joint {j + 1} max_abs_error_rad over vcan0 {b_!r} "
+              f"= codec-loopback SIL {a_!r} (1e-9 relative)")
+    check(s["ticks"] == h["ticks"], f"{label}: {h['ticks']} ticks over vcan0, {s['ticks']} in SIL")
+    ts, th = load_trace(sil_dir / "trace.csv"), load_trace(hil_dir / "plant" / "trace.csv")
+    same = all(ts[f"V_{j}"] == th[f"V_{j}"] for j in (1, 2, 3))
+    check(same, f"{label}: the voltage sequence over vcan0 is the SIL one ({len(th['V_1'])} ticks x 3 joints)")
+    check(h["faults"] == 0, f"{label}: no controller fault (faults {h['faults']})")
+    return th
+
+
+def case_lockstep(a, work, inject=False):
+    d = a.duration
+    sil = sil_codec(a, work / "sil", d)
+    out = work / "hil"
+    rc = hil(a, out, "--duration", d, *(["--inject"] if inject else []))
+    check(rc == 0, f"tools/hil exit status {rc}")
+    if rc != 0:
+        return
+    label = "inject" if inject else "lockstep"
+    th = compare_with_sil(sil, out, label)
+    timing = json.loads((out / "timing.json").read_text())
+    print(f"lockstep speed over vcan0: {timing['ticks']} ticks in {timing['wall_s']:.1f} s = {timing['ticks_per_s']:.0f} ticks/s")
+    if not inject:
+        ticks, emcy, _, _ = bus_ticks(out / "bus.log")
+        check(len(ticks) == len(th["t_s"]), f"bus.log has {len(ticks)} SYNCs, the plant trace {len(th['t_s'])} ticks")
+        n = min(len(ticks), len(th["t_s"]))
+        dv = max(abs(ticks[k]["V"].get(j, math.nan) - th[f"V_{j + 1}"][k]) for k in range(n) for j in range(3))
+        dq = max(abs(ticks[k]["q"].get(j, math.nan) - th[f"q_{j + 1}"][k]) for k in range(n) for j in range(3))
+        check(dv <= 1e-9, f"DBC-decoded VoltageCmd = plant trace V: max difference {dv:.3g} V")
+        # half an encoder count (1.17e-8 rad) + the trace's 9 significant digits
+        check(dq <= 1.2e-8 + 3e-9, f"DBC-decoded Feedback position = plant trace q: max difference {dq:.3g} rad")
+        check(not emcy, f"no EMCY on the bus ({len(emcy)})")
+    else:
+        c = json.loads((out / "controller" / "ctrl_stats.json").read_text())
+        p = json.loads((out / "plant" / "sim_stats.json").read_text())
+        info = json.loads((out / "hil.json").read_text())
+        print("injected with cansend: " + ", ".join(f"{k} x{v}" for k, v in sorted(info["injected"].items())))
+        cf, pf = c["frames"], p["frames"]
+        print(f"controller counted: {json.dumps(cf)} socket {json.dumps(c['socket'])}")
+        print(f"drives counted:     {json.dumps(pf)} socket {json.dumps(p['socket'])}")
+        for what, n in [("controller: stale feedback", cf["feedback_stale"]),
+                        ("controller: repeated feedback", cf["feedback_repeated"]),
+                        ("controller: wrong length", cf["bad_length"]),
+                        ("controller: unknown id", cf["bad_unknown_id"]),
+                        ("controller: out of range", cf["bad_value"]),
+                        ("controller: error frames", c["socket"]["rx_error_frames"]),
+                        ("controller: RTR / 29-bit frames", c["socket"]["rx_ignored"]),
+                        ("drives: stale commands", pf["commands_stale"]),
+                        ("drives: repeated commands", pf["commands_repeated"]),
+                        ("drives: wrong length", pf["bad_length"]),
+                        ("drives: unknown id", pf["bad_unknown_id"]),
+                        ("drives: out of range", pf["bad_value"]),
+                        ("drives: error frames", p["socket"]["rx_error_frames"])]:
+            check(n > 0, f"{what} counted and ignored: {n}")
+
+
+def case_faults(a, work):
+    # 1. the robot (all drives) dies: the controller must go to 0 V within 3 ticks.
+    out = work / "kill-sim"
+    hil(a, out, "--duration", "10", "--kill", "sim@1.0")
+    info = json.loads((out / "hil.json").read_text())
+    c = json.loads((out / "controller" / "ctrl_stats.json").read_text())
+    check(info.get("killed") == "sim", "repetita-sim was killed mid-run")
+    check(info["rc_ctrl"] == 3, f"repetita-ctrl exit status {info['rc_ctrl']} (3 = fault latched)")
+    check("feedback_missing" in c["fault_names"], f"controller latched {c['fault_names']}")
+    ticks, emcy, _, _ = bus_ticks(out / "bus.log")
+    last_fb = max(k for k, t in enumerate(ticks) if len(t["q"]) == 3)
+    after = ticks[last_fb + 1:]
+    zero_at = next((i + 1 for i, t in enumerate(after) if len(t["V"]) == 3 and all(v == 0.0 for v in t["V"].values())), None)
+    check(zero_at is not None and zero_at <= 3, f"0 V on every joint {zero_at} tick(s) after the last feedback "
+          f"(tick {last_fb}), at most 3")
+    nonzero = [t for t in after if any(v != 0.0 for v in t["V"].values())]
+    check(not nonzero, f"no non-zero command after the last feedback ({len(nonzero)} ticks)")
+    check(any(n == "EMCY_Controller" and code == 0x6000 for _, n, code in emcy), "controller EMCY 0x6000 on the bus")
+
+    # 2. the controller dies: every drive's watchdog -> 0 V, EMCY 0x8250, pre-operational.
+    wd = 0.2
+    out = work / "kill-ctrl"
+    hil(a, out, "--duration", "10", "--kill", "ctrl@1.0", "--watchdog-s", str(wd))
+    info = json.loads((out / "hil.json").read_text())
+    p = json.loads((out / "plant" / "sim_stats.json").read_text())
+    check(info.get("killed") == "ctrl", "repetita-ctrl was killed mid-run")
+    check(info["rc_sim"] == 3 and p["end"] == "controller_lost", f"repetita-sim: end {p['end']}, exit {info['rc_sim']}")
+    check(p["watchdog_trips"] == 3, f"{p['watchdog_trips']} drive watchdogs tripped (3 drives)")
+    _, emcy, hb, last_cmd = bus_ticks(out / "bus.log")
+    for j in range(3):
+        e = [t for t, n, code in emcy if n == f"EMCY_Drive{j + 1}" and code == 0x8250]
+        pre = [t for t, n, st in hb if n == f"Heartbeat_Drive{j + 1}" and st == 127 and e and t >= e[0]]
+        if not e or j not in last_cmd:
+            check(False, f"drive {j + 1}: EMCY 0x8250 after its last command")
+            continue
+        delay = e[0] - last_cmd[j]
+        # the watchdog itself, plus scheduling slack in the UML guest
+        check(wd <= delay + 1e-3 and delay <= wd + 0.1,
+              f"drive {j + 1}: 0 V + EMCY 0x8250 {delay * 1e3:.1f} ms after its last command (watchdog {wd * 1e3:.0f} ms)")
+        check(bool(pre), f"drive {j + 1}: heartbeat pre-operational (127) after the trip")
+
+
+def case_realtime(a, work):
+    out = work / "rt"
+    # UML is not a real-time kernel: wake-ups are ms late at times, so the deadline
+    # tolerance, the feedback timeout and the drive watchdog are loosened here.
+    rc = hil(a, out, "--mode", "realtime", "--duration", "10", "--deadline-tolerance-s", "0.1",
+             "--feedback-timeout-s", "0.1", "--watchdog-s", "0.5")
+    check(rc == 0, f"tools/hil --mode realtime exit status {rc}")
+    if not (out / "summary.json").is_file():
+        return
+    s = json.loads((out / "summary.json").read_text())
+    t = json.loads((out / "timing.json").read_text())
+    check(s["faults"] == 0 and t["faults"] == 0, f"no latched fault ({t['fault_names']})")
+    l, cpt = t["wake_lateness"], t["compute"]
+    print(f"REPORT real time 10 s over vcan0 (UML): max|e| {s['max_abs_error_rad']} rad; wake-up lateness "
+          f"p50 {l['p50_us']:.0f} us, p99 {l['p99_us']:.0f} us, max {l['max_us']:.0f} us; compute p50 {cpt['p50_us']:.0f} us "
+          f"p99 {cpt['p99_us']:.0f} us max {cpt['max_us']:.0f} us; missed deadlines {t['missed_deadlines']} of {t['ticks']}; "
+          f"SCHED_FIFO+mlockall {t['sched_fifo_and_mlockall']}")
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("case", choices=["lockstep", "inject", "faults", "realtime"])
+    ap.add_argument("--build", required=True)
+    ap.add_argument("--work", required=True)
+    ap.add_argument("--native-only", action="store_true")
+    ap.add_argument("--duration", default="10")
+    a = ap.parse_args()
+    if not (Path("/proc/net/can").exists() or shutil.which("linux.uml")):
+        print("SKIP: no CAN in this kernel and no User-Mode Linux (linux.uml) to provide it")
+        return 77
+    work = Path(a.work)
+    shutil.rmtree(work, ignore_errors=True)
+    work.mkdir(parents=True)
+    {"lockstep": case_lockstep, "inject": lambda a_, w: case_lockstep(a_, w, inject=True),
+     "faults": case_faults, "realtime": case_realtime}[a.case](a, work)
+    print(f"{len(ERRORS)} failure(s)")
+    return 1 if ERRORS else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

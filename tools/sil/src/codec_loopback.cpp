@@ -1,0 +1,79 @@
+#include "repetita/sil/codec_loopback.hpp"
+
+#include "repetita/can/loopback.hpp"
+#include "repetita/can/protocol.hpp"
+#include "repetita/ctrl/can_board.hpp"
+#include "repetita/firmware/loop.hpp"
+#include "repetita/model/toml_fields.hpp"
+#include "repetita/robot_sim/robot_sim.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace repetita::sil {
+
+Run run_codec_loopback(const scenario::Scenario& sc, const gaingen::GeneratedTable& table, double duration_s) {
+  const double sigma_s = static_cast<double>(table.header.sigma_s);
+  const double dur = duration_s < 0 ? sc.duration_s : duration_s;
+  const double ticks_d = dur / sigma_s;
+  const long long ticks = std::llround(ticks_d);
+  if (std::abs(ticks_d - static_cast<double>(ticks)) > 1e-6 * ticks_d) {
+    throw config::ConfigError(sc.file + ": duration_s: expected a whole number of sigma_s (" + std::to_string(sigma_s) + " s)");
+  }
+
+  can::LoopbackBus<2, 64> bus;
+  auto& ctrl_port = bus.port(0);
+  auto& drive_port = bus.port(1);
+  std::uint64_t now_ns = 0;  // simulated time: the drives' watchdog and heartbeats run on it
+  robot_sim::Options opt;    // lockstep; watchdog 0.1 s of simulated time never trips here
+  robot_sim::RobotSim sim(sc, table, opt, [&](const hal::CanFrame& f) { return drive_port.send(f); });
+  auto pump = [&] {
+    hal::CanFrame f{};
+    while (drive_port.receive(f, 0) == hal::Status::kOk) sim.on_frame(f, now_ns);
+    sim.poll(now_ns);
+  };
+  auto clock = [&] { return now_ns; };
+  using Env = ctrl::LockstepEnv<decltype(clock), decltype(pump)>;
+  Env env{clock, pump, sigma_s, 0};
+  ctrl::BoardOptions bo;
+  bo.feedback_timeout_s = 0.0;  // the loopback never waits: the drives answered during pump()
+  ctrl::CanBoard<can::LoopbackBus<2, 64>::Port, Env> board(ctrl_port, env, bo);
+
+  fw::Controller ctl;
+  fw::Settings settings;
+  settings.tdc_enabled = sc.tdc;
+  const fw::TableError te = ctl.init(table.view(), settings);
+  if (te != fw::TableError::kOk) {
+    throw std::runtime_error(table.name + ": controller rejected the table: " + fw::table_error_name(te));
+  }
+  auto send_nmt = [&](can::NmtCommandSpecifier cs) {
+    hal::CanFrame f{};
+    if (can::encode(can::NmtCommand{cs, 0}, f)) board.send(f);
+    pump();
+  };
+  sim.start(now_ns);
+  send_nmt(can::NmtCommandSpecifier::kStart);
+  hal::CanFrame f{};
+  while (ctrl_port.receive(f, 0) == hal::Status::kOk) board.handle(f);
+  if (!board.drives_operational()) throw std::runtime_error("codec loopback: drives did not become operational");
+
+  long long saturated = 0;
+  double first_fault_t_s = -1.0;
+  for (long long k = 0; k <= ticks; ++k) {
+    now_ns = static_cast<std::uint64_t>(std::llround(static_cast<double>(k) * sigma_s * 1e9));
+    const fw::LoopResult r = fw::run_one_tick(ctl, board);
+    if (r.command.saturated) ++saturated;
+    if (r.command.faults != 0 && first_fault_t_s < 0) first_fault_t_s = static_cast<double>(k) * sigma_s;
+  }
+  send_nmt(can::NmtCommandSpecifier::kStop);
+  Run out = sim.finish();
+  if (ctrl_port.dropped() != 0 || drive_port.dropped() != 0) {
+    throw std::runtime_error("codec loopback: a loopback queue overflowed");
+  }
+  out.summary.faults = ctl.faults();
+  out.summary.first_fault_t_s = first_fault_t_s;
+  out.summary.saturated_ticks = saturated;
+  return out;
+}
+
+}  // namespace repetita::sil
