@@ -7,4 +7,5 @@ add_subdirectory(gaingen)
 add_subdirectory(firmware)
 add_subdirectory(can)
 add_subdirectory(sil)
+add_subdirectory(fuzz)    # corpus replay always; libFuzzer targets with REPETITA_FUZZ=ON
 add_subdirectory(hil)

@@ -136,6 +136,7 @@ const char* fault_name(std::uint32_t fault_bit) {
     case kFaultFeedbackMissing: return "feedback_missing";
     case kFaultHalError: return "hal_error";
     case kFaultNonFinitePeriod: return "non_finite_period";
+    case kFaultNonFiniteCommand: return "non_finite_command";
     default: return "unknown";
   }
 }
@@ -263,6 +264,14 @@ Command Controller::tick(const Measurement& m, float measured_period_s) {
   }
 
   const Vec3 u = u1 + u2;
+  // A finite but absurd measurement (say q = -1.9e36 rad from a corrupted sample) or
+  // table entry overflows float32 to inf in K x or the TDC term, and inf - inf is NaN,
+  // which the clamp below would pass to the motor (NaN compares false). Found by
+  // fuzzing (tests/fuzz/regressions/gain_table/): fault and command 0 V instead.
+  if (!all_finite(u.data(), kJoints)) {
+    enter_safe_state(kFaultNonFiniteCommand);
+    return safe_command();
+  }
   std::uint32_t status = settings_.tdc_enabled ? kStatusNone : kStatusTdcOff;
   float u_applied[kJoints];
   for (int j = 0; j < kJoints; ++j) {

@@ -22,6 +22,8 @@ enum Fault : std::uint32_t {
   kFaultFeedbackMissing = 1u << 5,        // no measurement this tick (e.g. CAN timeout)
   kFaultHalError = 1u << 6,               // a HAL read/write/tick call reported kError
   kFaultNonFinitePeriod = 1u << 7,        // the measured period is NaN, Inf or negative
+  kFaultNonFiniteCommand = 1u << 8,       // the law gave NaN/Inf (float32 overflow on a
+                                          // finite but absurd measurement or table value)
 };
 
 // Bit flags in the status word (Command::status): limits active this tick, not faults.

@@ -15,10 +15,15 @@
 
 namespace repetita::config {
 
-// A configuration error. Tools catch it, print what() on one line and exit 2.
+// Control characters escaped ("\n", "\x01"): quoted user text and toml++'s parse
+// messages (which echo the offending character) must not break a message's one line.
+std::string one_line(std::string_view text);
+
+// A configuration error. Tools catch it, print what() on one line and exit 2; the
+// constructor makes sure it is one line (fuzzing found a raw newline from a parse error).
 class ConfigError : public std::runtime_error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit ConfigError(std::string_view what) : std::runtime_error(one_line(what)) {}
 };
 
 // Parses a TOML file; a missing file or syntax error becomes a ConfigError.
