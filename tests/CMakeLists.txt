@@ -9,3 +9,4 @@ add_subdirectory(can)
 add_subdirectory(sil)
 add_subdirectory(fuzz)    # corpus replay always; libFuzzer targets with REPETITA_FUZZ=ON
 add_subdirectory(hil)
+add_subdirectory(config)  # every key of every shipped TOML: removed / wrong -> exit 2

@@ -2,6 +2,7 @@
 
 #include "repetita/model/toml_fields.hpp"
 
+#include <cstdio>
 #include <filesystem>
 
 namespace repetita::scenario {
@@ -82,7 +83,16 @@ Scenario load_scenario(const std::string& path) {
     const config::Fields paper = f.table("paper");
     paper.only({"figure", "max_abs_error_rad", "final_error_norm_rad"});
     s.paper.figure = paper.string("figure");
-    if (paper.has("max_abs_error_rad")) s.paper.max_abs_error_rad = paper.vec3("max_abs_error_rad");
+    if (paper.has("max_abs_error_rad")) {
+      s.paper.max_abs_error_rad = paper.vec3("max_abs_error_rad");
+      // A bound on |error| <= 0 is a typo, not a figure (tests/config found any sign taken).
+      const Eigen::Vector3d& e = *s.paper.max_abs_error_rad;
+      if (!(e.minCoeff() > 0.0)) {
+        char got[96];
+        std::snprintf(got, sizeof got, "[%g, %g, %g]", e(0), e(1), e(2));
+        paper.fail("max_abs_error_rad", "3 numbers > 0 (bounds on |error|)", got);
+      }
+    }
     if (paper.has("final_error_norm_rad")) s.paper.final_error_norm_rad = paper.positive("final_error_norm_rad");
   }
   return s;
