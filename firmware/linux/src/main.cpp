@@ -58,32 +58,47 @@ const fw::GainTable* find_table(const std::string& name) {
   return nullptr;
 }
 
-// Real-time tick source: absolute CLOCK_MONOTONIC deadlines t0 + k sigma.
+// Real-time tick source: absolute CLOCK_MONOTONIC deadlines t0 + k sigma_wall, where
+// sigma_wall = sigma * time_scale (1 = true real time; > 1 = scaled real time for slow
+// emulators: the firmware is told the period in plant time, wall / time_scale).
+// Overrun policy: a wake-up more than one period late skips the deadlines already
+// passed (counted in `skipped`) instead of firing them back to back.
 struct RealtimeEnv {
-  std::uint64_t sigma_ns = 1'000'000;
+  std::uint64_t sigma_wall_ns = 1'000'000;
+  double time_scale = 1.0;
   std::uint64_t t0_ns = 0;
   std::uint64_t k = 0;
   std::uint64_t prev_wake_ns = 0;
-  std::vector<std::int64_t> lateness_ns;  // wake - deadline, per tick
+  std::uint64_t skipped = 0;
+  std::uint64_t current_deadline_ns = 0;
+  std::vector<std::int64_t> lateness_ns;  // wake - deadline, per tick (wall time)
 
   hal::Status tick(hal::TickInfo& t) {
-    if (k == 0) t0_ns = monotonic_now_ns() + sigma_ns;
-    const std::uint64_t deadline = t0_ns + k * sigma_ns;
+    if (k == 0) t0_ns = monotonic_now_ns() + sigma_wall_ns;
+    const std::uint64_t deadline = t0_ns + k * sigma_wall_ns;
     timespec ts{static_cast<time_t>(deadline / 1'000'000'000u), static_cast<long>(deadline % 1'000'000'000u)};
     int rc;
     while ((rc = clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr)) == EINTR && g_signal == 0) {
     }
     if (rc != 0 && rc != EINTR) return hal::Status::kError;
     const std::uint64_t now = monotonic_now_ns();
-    lateness_ns.push_back(static_cast<std::int64_t>(now) - static_cast<std::int64_t>(deadline));
+    const std::int64_t late = static_cast<std::int64_t>(now) - static_cast<std::int64_t>(deadline);
+    lateness_ns.push_back(late);
+    current_deadline_ns = deadline;
+    if (late > static_cast<std::int64_t>(sigma_wall_ns)) {
+      const std::uint64_t n = static_cast<std::uint64_t>(late) / sigma_wall_ns;
+      skipped += n;
+      t0_ns += n * sigma_wall_ns;
+    }
     t.now_ns = now;
-    t.measured_period_s = k == 0 ? static_cast<float>(static_cast<double>(sigma_ns) * 1e-9)
-                                 : static_cast<float>(static_cast<double>(now - prev_wake_ns) * 1e-9);
+    const double period_wall_s = k == 0 ? static_cast<double>(sigma_wall_ns) * 1e-9
+                                        : static_cast<double>(now - prev_wake_ns) * 1e-9;
+    t.measured_period_s = static_cast<float>(period_wall_s / time_scale);
     prev_wake_ns = now;
     ++k;
     return hal::Status::kOk;
   }
-  std::uint64_t deadline_of(std::uint64_t tick) const { return t0_ns + tick * sigma_ns; }
+  std::uint64_t next_deadline_ns() const { return current_deadline_ns + sigma_wall_ns; }
   std::uint64_t now_ns() { return monotonic_now_ns(); }
   void pump() {}
 };
@@ -138,6 +153,7 @@ int main(int argc, char** argv) {
   double duration_s = -1.0, feedback_timeout_s = -1.0, wait_drives_s = 60.0;
   int fault_ticks = 3, inject_every = 0;
   bool no_tdc = false;
+  double time_scale = 1.0;
   fw::Settings settings;
   settings.deadline_tolerance_s = 0.0005f;
   app.add_option("--iface", iface, "CAN interface")->capture_default_str();
@@ -149,6 +165,8 @@ int main(int argc, char** argv) {
                  "real time: fault when the measured period exceeds sigma + this")->capture_default_str();
   app.add_option("--feedback-timeout-s", feedback_timeout_s,
                  "feedback deadline after SYNC (default: lockstep 1 s, real time 0.5 sigma)");
+  app.add_option("--time-scale", time_scale, "real time: wall seconds per plant second (scaled real time on slow "
+                 "emulators; times given here are plant time)")->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--fault-ticks", fault_ticks, "ticks (at 0 V) run after a fault latches before stopping")->capture_default_str();
   app.add_option("--wait-drives-s", wait_drives_s, "time to wait for the drives to become operational")->capture_default_str();
   app.add_option("--inject-every", inject_every, "test: every N ticks also send a stale and a repeated command with a wrong voltage to drive 1")->capture_default_str();
@@ -204,9 +222,10 @@ int main(int argc, char** argv) {
     using LockEnv = repetita::ctrl::LockstepEnv<MonotonicClock, NoPump>;
     LockEnv lock_env{MonotonicClock{}, NoPump{}, sigma_s, 0};
     RealtimeEnv rt_env;
-    rt_env.sigma_ns = static_cast<std::uint64_t>(std::llround(sigma_s * 1e9));
+    rt_env.sigma_wall_ns = static_cast<std::uint64_t>(std::llround(sigma_s * time_scale * 1e9));
+    rt_env.time_scale = time_scale;
     repetita::ctrl::BoardOptions bo;
-    bo.feedback_timeout_s = feedback_timeout_s;
+    bo.feedback_timeout_s = realtime ? feedback_timeout_s * time_scale : feedback_timeout_s;
     bo.inject_every = inject_every;
     repetita::ctrl::CanBoard<can::SocketCan, LockEnv> lock_board(*bus, lock_env, bo);
     repetita::ctrl::CanBoard<can::SocketCan, RealtimeEnv> rt_board(*bus, rt_env, bo);
@@ -265,7 +284,7 @@ int main(int argc, char** argv) {
       const std::uint64_t sync_ns = realtime ? rt_board.sync_sent_ns() : lock_board.sync_sent_ns();
       if (r.status == hal::Status::kOk) compute_ns.push_back(static_cast<std::int64_t>(w_done - fb_done));
       cycle_ns.push_back(static_cast<std::int64_t>(w_done - sync_ns));
-      if (realtime && w_done > rt_env.deadline_of(static_cast<std::uint64_t>(k) + 1)) ++missed;
+      if (realtime && w_done > rt_env.next_deadline_ns()) ++missed;
 
       repetita::sil::TraceRow row{};
       row.t_s = static_cast<double>(k) * sigma_s;
@@ -339,6 +358,8 @@ int main(int argc, char** argv) {
     if (realtime) {
       timing["wake_lateness"] = percentiles_us(rt_env.lateness_ns);
       timing["missed_deadlines"] = missed;
+      timing["skipped_deadlines"] = rt_env.skipped;
+      timing["time_scale"] = time_scale;
       timing["deadline_tolerance_s"] = settings.deadline_tolerance_s;
       timing["feedback_timeout_s"] = feedback_timeout_s;
       timing["sched_fifo_and_mlockall"] = rt_ok;
@@ -370,8 +391,10 @@ int main(int argc, char** argv) {
                 static_cast<unsigned long long>(c.bad_value), static_cast<unsigned long long>(bs.rx_error_frames));
     if (realtime) {
       const auto& l = timing["wake_lateness"];
-      std::printf("repetita-ctrl: wake-up lateness p50 %.0f us, p99 %.0f us, max %.0f us; missed deadlines %lld\n",
-                  l["p50_us"].get<double>(), l["p99_us"].get<double>(), l["max_us"].get<double>(), missed);
+      std::printf("repetita-ctrl: wake-up lateness p50 %.0f us, p99 %.0f us, max %.0f us (wall, time scale %g); "
+                  "missed deadlines %lld, skipped %llu\n",
+                  l["p50_us"].get<double>(), l["p99_us"].get<double>(), l["max_us"].get<double>(), time_scale, missed,
+                  static_cast<unsigned long long>(rt_env.skipped));
     }
     if (g_signal != 0) return 1;
     return ctl.ok() ? 0 : 3;

@@ -55,6 +55,8 @@ int main(int argc, char** argv) {
   app.add_option("--duration", duration_s, "stop after this many seconds of SYNC ticks (default: when the controller stops)");
   app.add_option("--watchdog-s", opt.watchdog_s, "drive watchdog: no valid command for this long -> 0 V")->capture_default_str();
   app.add_option("--idle-exit-s", opt.idle_exit_s, "exit when every drive is off and no SYNC came for this long")->capture_default_str();
+  app.add_option("--time-scale", opt.time_scale, "real time: wall seconds per plant second (as repetita-ctrl)")
+      ->check(CLI::PositiveNumber)->capture_default_str();
   std::string bus_log;
   app.add_option("--bus-log", bus_log, "also log every frame this node sends or receives, candump -L format "
                  "(faster than a candump process in UML; error/RTR/29-bit frames are counted, not logged)");
@@ -66,7 +68,7 @@ int main(int argc, char** argv) {
     const auto sc = repetita::scenario::load_scenario(scenario_path);
     const auto table = repetita::sil::scenario_table(sc, controller);
     if (duration_s >= 0) {
-      opt.max_ticks = std::llround(duration_s / static_cast<double>(table.header.sigma_s)) + 1;
+      opt.max_ticks = std::llround(duration_s / table.sigma_s) + 1;
     }
     std::error_code ec;
     std::filesystem::create_directories(out_dir, ec);

@@ -57,7 +57,7 @@ struct RobotSim::Impl {
       : sc(s),
         opt(o),
         send(std::move(fn)),
-        sigma_s(static_cast<double>(table.header.sigma_s)),
+        sigma_s(table.sigma_s),
         v_max_v(static_cast<double>(table.header.v_max_v)),
         meas(measurement_options(s)),
         dist(s.disturbance_seed, s.disturbance_amplitude_v, s.disturbance_hold_s) {
@@ -175,9 +175,9 @@ struct RobotSim::Impl {
     if (!opt.realtime) {
       for (int i = 0; i < steps; ++i) plant->step(V_v, xi, sigma_s);
     } else {
-      const double dt = static_cast<double>(now_ns - last_sync_ns) * 1e-9;
+      const double dt = static_cast<double>(now_ns - last_sync_ns) * 1e-9 / opt.time_scale;
       const double before = commands_done_ns > last_sync_ns
-                                ? std::min(dt, static_cast<double>(commands_done_ns - last_sync_ns) * 1e-9)
+                                ? std::min(dt, static_cast<double>(commands_done_ns - last_sync_ns) * 1e-9 / opt.time_scale)
                                 : 0.0;
       if (before > 0.0) plant->step(V_before, xi, before);
       if (dt - before > 0.0) plant->step(V_v, xi, dt - before);

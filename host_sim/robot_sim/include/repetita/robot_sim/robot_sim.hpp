@@ -36,6 +36,7 @@ namespace repetita::robot_sim {
 
 struct Options {
   bool realtime = false;       // plant advances by the measured wall interval
+  double time_scale = 1.0;     // real time: wall seconds per plant second
   double watchdog_s = 0.1;     // no valid command for this long -> 0 V (per drive)
   double heartbeat_s = 0.1;    // heartbeat period
   long long max_ticks = -1;    // stop after this many SYNC ticks (-1: no limit)
