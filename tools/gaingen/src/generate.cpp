@@ -80,6 +80,7 @@ GeneratedTable generate(const ControllerConfig& cfg) {
 
   GeneratedTable out;
   out.name = cfg.name;
+  out.sigma_s = cfg.sigma_s;
   out.full.resize(un);
   std::vector<Mat6> A(un);
   std::vector<Mat63> B(un);

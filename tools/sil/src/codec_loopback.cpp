@@ -13,7 +13,7 @@
 namespace repetita::sil {
 
 Run run_codec_loopback(const scenario::Scenario& sc, const gaingen::GeneratedTable& table, double duration_s) {
-  const double sigma_s = static_cast<double>(table.header.sigma_s);
+  const double sigma_s = table.sigma_s;
   const double dur = duration_s < 0 ? sc.duration_s : duration_s;
   const double ticks_d = dur / sigma_s;
   const long long ticks = std::llround(ticks_d);

@@ -24,7 +24,7 @@ int plot(const std::string& out_dir) {
 
 int main(int argc, char** argv) {
   CLI::App app{"repetita-sil: firmware controller core + true plant in one process"};
-  std::string scenario_path, out_dir, controller;
+  std::string scenario_path, out_dir, controller, measurements;
   bool no_plots = false, codec_loopback = false;
   double duration_s = -1.0;
   app.add_option("--scenario", scenario_path, "scenario TOML (gains/sim*.toml)")->required();
@@ -34,6 +34,8 @@ int main(int argc, char** argv) {
   app.add_flag("--codec-loopback", codec_loopback,
                "pass every value through the CAN codec and an in-process loopback bus (the HIL reference)");
   app.add_option("--duration", duration_s, "with --codec-loopback: seconds to run instead of the scenario's");
+  app.add_option("--measurements", measurements,
+                 "also write the measurements the controller read (the PIL replay input, tools/pil)");
   CLI11_PARSE(app, argc, argv);
 
   try {
@@ -41,6 +43,10 @@ int main(int argc, char** argv) {
     const auto table = repetita::sil::scenario_table(sc, controller);
     if (duration_s >= 0 && !codec_loopback) {
       std::fprintf(stderr, "repetita-sil: --duration: only with --codec-loopback\n");
+      return 2;
+    }
+    if (!measurements.empty() && codec_loopback) {
+      std::fprintf(stderr, "repetita-sil: --measurements: not with --codec-loopback\n");
       return 2;
     }
     const auto result = codec_loopback ? repetita::sil::run_codec_loopback(sc, table, duration_s)
@@ -54,6 +60,7 @@ int main(int argc, char** argv) {
     }
     repetita::sil::write_trace_csv(result.trace, out_dir + "/trace.csv");
     repetita::sil::write_summary_json(result.summary, out_dir + "/summary.json");
+    if (!measurements.empty()) repetita::sil::write_measurements_csv(result.trace, measurements);
     const auto& s = result.summary;
     std::printf("%s: max|e| = [%.3g, %.3g, %.3g] rad, |e(end)| = %.3g rad, max|V| = [%.3g, %.3g, %.3g] V, faults %u\n",
                 s.scenario.c_str(), s.max_abs_error_rad[0], s.max_abs_error_rad[1], s.max_abs_error_rad[2],

@@ -35,6 +35,7 @@ class SilBoard {
       s.qd_radps[j] = static_cast<float>(m.qd_radps[j]);
     }
     s.timestamp_ns = now_ns();
+    last_ = s;
     return hal::Status::kOk;
   }
   hal::Status write(const hal::MotorVoltages& v) {
@@ -44,6 +45,7 @@ class SilBoard {
 
   void advance(long long k) { k_ = k; }
   const Vec3& voltage() const { return V_v_; }
+  const hal::EncoderSample& last_sample() const { return last_; }
 
  private:
   std::uint64_t now_ns() const {
@@ -54,6 +56,7 @@ class SilBoard {
   double sigma_s_;
   long long k_ = 0;
   Vec3 V_v_ = Vec3::Zero();
+  hal::EncoderSample last_{};
 };
 
 Vec3 to_vec3(const float* v) {
@@ -91,7 +94,7 @@ void summarize(const std::vector<TraceRow>& trace, Summary& s) {
 }
 
 Run run(const scenario::Scenario& sc, const gaingen::GeneratedTable& table) {
-  const double sigma_s = static_cast<double>(table.header.sigma_s);
+  const double sigma_s = table.sigma_s;
   const double ticks_d = sc.duration_s / sigma_s;
   const long long ticks = std::llround(ticks_d);
   if (std::abs(ticks_d - static_cast<double>(ticks)) > 1e-6 * ticks_d) {
@@ -140,6 +143,8 @@ Run run(const scenario::Scenario& sc, const gaingen::GeneratedTable& table) {
     row.xi_v = xi;
     row.u1_v = to_vec3(r.command.u1_v);
     row.u2_v = to_vec3(r.command.u2_v);
+    row.meas_q_rad = to_vec3(board.last_sample().q_rad);
+    row.meas_qd_radps = to_vec3(board.last_sample().qd_radps);
     out.trace.push_back(row);
     if (r.command.saturated) ++out.summary.saturated_ticks;
     if (r.command.faults != 0 && out.summary.first_fault_t_s < 0) out.summary.first_fault_t_s = t_s;
@@ -195,6 +200,20 @@ void write_trace_csv(const std::vector<TraceRow>& trace, const std::string& path
   for (const TraceRow& r : trace) {
     std::fprintf(f.get(), "%.6f", r.t_s);
     for (const Vec3* v : {&r.q_d_rad, &r.q_rad, &r.e_rad, &r.ed_radps, &r.V_v, &r.xi_v, &r.u1_v, &r.u2_v}) {
+      for (int j = 0; j < 3; ++j) std::fprintf(f.get(), ",%.9g", (*v)[j]);
+    }
+    std::fputc('\n', f.get());
+  }
+  if (std::ferror(f.get())) throw std::runtime_error(path + ": write failed");
+}
+
+void write_measurements_csv(const std::vector<TraceRow>& trace, const std::string& path) {
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(std::fopen(path.c_str(), "w"), &std::fclose);
+  if (!f) throw std::runtime_error(path + ": cannot open for writing");
+  std::fputs("t_s,q0_rad,q1_rad,q2_rad,qd0_radps,qd1_radps,qd2_radps\n", f.get());
+  for (const TraceRow& r : trace) {
+    std::fprintf(f.get(), "%.6f", r.t_s);
+    for (const Vec3* v : {&r.meas_q_rad, &r.meas_qd_radps}) {
       for (int j = 0; j < 3; ++j) std::fprintf(f.get(), ",%.9g", (*v)[j]);
     }
     std::fputc('\n', f.get());

@@ -48,6 +48,8 @@ struct Diagnostics {
 
 struct GeneratedTable {
   std::string name;                    // config.name, e.g. "paper-95"
+  double sigma_s = 0.0;                // the configured sampling period, in double (the
+                                       // header stores it rounded to float32)
   fw::TableHeader header{};            // as stored, CRC and hash filled in
   std::vector<fw::TableStep> steps;    // header.n_stored entries, step i = k = i*stride
   std::vector<StepDetail> full;        // N entries, k = 0..N-1

@@ -23,6 +23,8 @@ using Vec3 = Eigen::Vector3d;
 struct TraceRow {
   double t_s;
   Vec3 q_d_rad, q_rad, e_rad, ed_radps, V_v, xi_v, u1_v, u2_v;
+  // What the controller read this tick (its float32 values): the PIL replay input.
+  Vec3 meas_q_rad = Vec3::Zero(), meas_qd_radps = Vec3::Zero();
 };
 
 struct Summary {
@@ -61,6 +63,10 @@ Run run(const scenario::Scenario& sc, const gaingen::GeneratedTable& table);
 // Output files of a run directory (shared by repetita-sil and the CAN runners).
 void write_summary_json(const Summary& s, const std::string& path);
 void write_trace_csv(const std::vector<TraceRow>& trace, const std::string& path);
+
+// The measurements the controller read, as the PIL replay reads them (tools/pil):
+// CSV t_s, q0..q2 [rad], qd0..qd2 [rad/s], float32 values printed exactly (%.9g).
+void write_measurements_csv(const std::vector<TraceRow>& trace, const std::string& path);
 
 // Summary statistics over a trace (the rule every runner uses).
 void summarize(const std::vector<TraceRow>& trace, Summary& s);
