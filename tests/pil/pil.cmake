@@ -2,7 +2,8 @@
 # (tests/ itself is not built when cross-compiling). Needs REPETITA_PIL_TOOL (host
 # repetita-pil) and the target table library repetita_table_paper_95.
 #
-#   pil.record          synthetic closed-loop recording (or REPETITA_PIL_RECORDING)
+#   pil.record          the measurements of a whole 40 s sim2 SIL run (repetita-sil
+#                       --measurements), or REPETITA_PIL_RECORDING
 #   pil.pack            recording -> binary replay input (float32, both sides read it)
 #   pil.host_replay     host firmware build -> host.txt
 #   pil.target_replay   the image in QEMU (-icount) -> target.txt, with SysTick counts
@@ -11,8 +12,7 @@
 #   pil.detects_difference  a 1-ulp input change at one tick must make compare fail
 #   pil.bad_recording, pil.bad_input_image   bad input -> exit 2 with a clear message
 set(REPETITA_PIL_RECORDING "" CACHE FILEPATH
-  "Measurement recording to replay (CSV: t_s, q0..q2, qd0..qd2); empty: a synthetic 40 s one")
-set(REPETITA_PIL_DURATION_S 40 CACHE STRING "Length of the synthetic recording (s)")
+  "Measurement recording to replay (CSV: t_s, q0..q2, qd0..qd2); empty: record sim2 in SIL")
 set(REPETITA_PIL_MAX_INSNS 5000 CACHE STRING "pil.cost fails if a tick() takes more instructions")
 # 2^5 ns per instruction: SysTick (168 MHz) then counts 5.376 per instruction, so counts
 # resolve single instructions (at shift=0 one count is ~6 instructions).
@@ -28,9 +28,12 @@ if(REPETITA_PIL_RECORDING)
   set(recording ${REPETITA_PIL_RECORDING})
   add_test(NAME pil.record COMMAND ${CMAKE_COMMAND} -E sha256sum ${recording})  # must exist
 else()
+  # What the controller read in a whole 40 s sim2 run (true plant, TDC on, paper_95):
+  # the same table and firmware source the image runs.
   set(recording ${dir}/recording.csv)
   add_test(NAME pil.record
-    COMMAND ${REPETITA_PIL_TOOL} synth --out ${recording} --duration-s ${REPETITA_PIL_DURATION_S})
+    COMMAND ${REPETITA_PIL_SIL_TOOL} --scenario ${PROJECT_SOURCE_DIR}/gains/sim2.toml --out ${dir}/sim2-sil
+            --no-plots --measurements ${recording})
 endif()
 set_tests_properties(pil.record PROPERTIES FIXTURES_SETUP pil_recording)
 add_test(NAME pil.pack COMMAND ${REPETITA_PIL_TOOL} pack --csv ${recording} --out ${dir}/input.bin)
