@@ -12,3 +12,9 @@ target_link_libraries(repetita-bench-firmware PRIVATE
   "$<${have_paper}:repetita_table_paper_95>")
 target_compile_definitions(repetita-bench-firmware PRIVATE
   "$<${have_paper}:REPETITA_BENCH_HAVE_PAPER_95>")
+
+# SIL speed: simulated seconds per second for the 40 s sim2 case.
+add_executable(repetita-bench-sil bench_sil.cpp)
+target_link_libraries(repetita-bench-sil PRIVATE repetita_sil benchmark::benchmark_main)
+target_compile_definitions(repetita-bench-sil PRIVATE REPETITA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+repetita_warnings(repetita-bench-sil)
