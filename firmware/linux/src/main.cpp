@@ -227,6 +227,7 @@ int main(int argc, char** argv) {
     repetita::ctrl::BoardOptions bo;
     bo.feedback_timeout_s = realtime ? feedback_timeout_s * time_scale : feedback_timeout_s;
     bo.inject_every = inject_every;
+    bo.measure_times = realtime;
     repetita::ctrl::CanBoard<can::SocketCan, LockEnv> lock_board(*bus, lock_env, bo);
     repetita::ctrl::CanBoard<can::SocketCan, RealtimeEnv> rt_board(*bus, rt_env, bo);
 
@@ -282,8 +283,10 @@ int main(int argc, char** argv) {
       const std::uint64_t fb_done = realtime ? rt_board.feedback_done_ns() : lock_board.feedback_done_ns();
       const std::uint64_t w_done = realtime ? rt_board.write_done_ns() : lock_board.write_done_ns();
       const std::uint64_t sync_ns = realtime ? rt_board.sync_sent_ns() : lock_board.sync_sent_ns();
-      if (r.status == hal::Status::kOk) compute_ns.push_back(static_cast<std::int64_t>(w_done - fb_done));
-      cycle_ns.push_back(static_cast<std::int64_t>(w_done - sync_ns));
+      if (realtime) {
+        if (r.status == hal::Status::kOk) compute_ns.push_back(static_cast<std::int64_t>(w_done - fb_done));
+        cycle_ns.push_back(static_cast<std::int64_t>(w_done - sync_ns));
+      }
       if (realtime && w_done > rt_env.next_deadline_ns()) ++missed;
 
       repetita::sil::TraceRow row{};
@@ -318,6 +321,8 @@ int main(int argc, char** argv) {
         reported_faults = r.command.faults;
       }
       if (fault_countdown >= 0 && fault_countdown-- == 0) break;
+      // Heartbeat: lockstep reads the clock every 64 ticks only (a syscall in UML).
+      if (!realtime && (k & 63) != 0) continue;
       const std::uint64_t now = monotonic_now_ns();
       if (now >= next_hb) {
         send_heartbeat(can::NmtState::kOperational);

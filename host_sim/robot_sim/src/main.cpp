@@ -97,9 +97,15 @@ int main(int argc, char** argv) {
     auto log_frame = [&](std::uint64_t realtime_ns, const repetita::hal::CanFrame& f) {
       if (log) std::fprintf(log.get(), "%s\n", repetita::can::candump_line(realtime_ns, iface, f).c_str());
     };
+    // Syscalls cost ~70 us each in a User-Mode Linux guest (clock_gettime included: no
+    // vDSO there), so the loop reuses the transport's receive times instead of reading
+    // the clocks again: frames sent in answer to a frame are logged at its kernel time.
+    std::uint64_t answer_realtime_ns = 0;
     rs::RobotSim sim(sc, table, opt, [&](const repetita::hal::CanFrame& f) {
       const auto st = bus->send(f);
-      if (st == repetita::hal::Status::kOk && log) log_frame(realtime_now_ns(), f);
+      if (st == repetita::hal::Status::kOk && log) {
+        log_frame(answer_realtime_ns != 0 ? answer_realtime_ns : realtime_now_ns(), f);
+      }
       return st;
     });
     std::signal(SIGINT, on_signal);
@@ -111,10 +117,12 @@ int main(int argc, char** argv) {
       repetita::hal::CanFrame f{};
       repetita::can::RxInfo rx;
       const auto st = bus->receive(f, sim.next_deadline_ns(), rx);
-      const std::uint64_t now = monotonic_now_ns();
+      const std::uint64_t now = st == repetita::hal::Status::kOk ? rx.monotonic_ns : monotonic_now_ns();
       if (st == repetita::hal::Status::kOk) {
+        answer_realtime_ns = rx.kernel_time_ns;
         if (log) log_frame(rx.kernel_time_ns != 0 ? rx.kernel_time_ns : realtime_now_ns(), f);
         sim.on_frame(f, now);
+        answer_realtime_ns = 0;
       } else if (st == repetita::hal::Status::kError) {
         std::fprintf(stderr, "repetita-sim: %s\n", bus->last_error().c_str());
         status = 1;

@@ -48,6 +48,9 @@ struct BoardOptions {
   // before the real one and a repeated one (same counter) after it, both with a wrong
   // voltage. A correct drive ignores both. 0 = off.
   int inject_every = 0;
+  // Read the clock after the feedback and after the commands (compute-time figures).
+  // Off in lockstep: a clock read is a ~70 us syscall in a User-Mode Linux guest.
+  bool measure_times = true;
 };
 
 template <class Io, class Env>
@@ -92,7 +95,7 @@ class CanBoard {
     }
     s.timestamp_ns = tick_.now_ns;
     sample_ = s;
-    feedback_done_ns_ = env_.now_ns();
+    if (opt_.measure_times) feedback_done_ns_ = env_.now_ns();
     return hal::Status::kOk;
   }
 
@@ -111,7 +114,7 @@ class CanBoard {
       if (send(f) != hal::Status::kOk) worst = hal::Status::kError;
       if (inject && j == 0) send_wrong(node, v.V_v[j], counter_);
     }
-    write_done_ns_ = env_.now_ns();
+    if (opt_.measure_times) write_done_ns_ = env_.now_ns();
     return worst;
   }
 
