@@ -13,3 +13,12 @@ foreach(case lockstep inject faults realtime)
            COMMAND /usr/bin/python3 ${HIL_TEST} ${case} ${HIL_ARGS} --work ${CMAKE_CURRENT_BINARY_DIR}/${case})
   set_tests_properties(hil.${case} PROPERTIES LABELS "hil" TIMEOUT 420 SKIP_RETURN_CODE 77)
 endforeach()
+
+# The same nodes without a bus (LoopbackBus): drive watchdog, stale/repeated frames,
+# missing feedback -> 0 V, codec-loopback SIL vs plain SIL. Runs in every build.
+add_executable(test_hil_nodes test_nodes.cpp)
+target_link_libraries(test_hil_nodes PRIVATE repetita_robot_sim repetita_sil_codec repetita_ctrl_board
+  repetita_firmware repetita_catch_main)
+target_compile_definitions(test_hil_nodes PRIVATE REPETITA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+repetita_warnings(test_hil_nodes)
+catch_discover_tests(test_hil_nodes TEST_PREFIX "hil_nodes." PROPERTIES LABELS "unit;sil")

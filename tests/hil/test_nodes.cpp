@@ -1,0 +1,220 @@
+// The CAN nodes without a bus: the robot-sim's drives (host_sim/robot_sim) and the
+// controller's CAN board (firmware/linux) over an in-process LoopbackBus. These run
+// everywhere, also in sanitizer builds where the vcan0 tests (tests/hil/hil_test.py)
+// are skipped because ASan cannot run in User-Mode Linux.
+#include "repetita/can/loopback.hpp"
+#include "repetita/can/protocol.hpp"
+#include "repetita/ctrl/can_board.hpp"
+#include "repetita/firmware/loop.hpp"
+#include "repetita/robot_sim/robot_sim.hpp"
+#include "repetita/sil/codec_loopback.hpp"
+#include "repetita/sil/sil.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+namespace can = repetita::can;
+namespace hal = repetita::hal;
+namespace rs = repetita::robot_sim;
+
+namespace {
+
+const std::string kSim2 = std::string(REPETITA_SOURCE_DIR) + "/gains/sim2.toml";
+
+struct Fixture {
+  repetita::scenario::Scenario sc = repetita::scenario::load_scenario(kSim2);
+  repetita::gaingen::GeneratedTable table = repetita::sil::scenario_table(sc);
+};
+Fixture& fixture() {
+  static Fixture f;  // the table takes a moment to generate: once per test binary
+  return f;
+}
+
+hal::CanFrame frame_of(const can::Sync& m) {
+  hal::CanFrame f{};
+  REQUIRE(can::encode(m, f));
+  return f;
+}
+hal::CanFrame frame_of(const can::NmtCommand& m) {
+  hal::CanFrame f{};
+  REQUIRE(can::encode(m, f));
+  return f;
+}
+hal::CanFrame command(std::uint8_t node, double v, std::uint8_t counter) {
+  hal::CanFrame f{};
+  REQUIRE(can::encode(node, can::VoltageCommand{v, counter}, f));
+  return f;
+}
+
+int count_id(const std::vector<hal::CanFrame>& fs, std::uint32_t id) {
+  int n = 0;
+  for (const auto& f : fs) n += f.id == id ? 1 : 0;
+  return n;
+}
+
+}  // namespace
+
+TEST_CASE("drives answer SYNC only when operational, apply current commands once, ignore stale ones") {
+  auto& fx = fixture();
+  std::vector<hal::CanFrame> out;
+  rs::Options opt;
+  opt.watchdog_s = 0.01;
+  rs::RobotSim sim(fx.sc, fx.table, opt, [&](const hal::CanFrame& f) {
+    out.push_back(f);
+    return hal::Status::kOk;
+  });
+  sim.start(0);
+  sim.on_frame(frame_of(can::Sync{1}), 1000);
+  CHECK(count_id(out, can::feedback_id(1)) == 0);  // pre-operational: no PDO
+  sim.on_frame(frame_of(can::NmtCommand{can::NmtCommandSpecifier::kStart, 0}), 2000);
+  out.clear();
+  sim.on_frame(frame_of(can::Sync{2}), 3000);
+  CHECK(count_id(out, can::feedback_id(1)) == 1);
+  CHECK(count_id(out, can::feedback_id(3)) == 1);
+
+  sim.on_frame(command(1, 1.0, 1), 4000);   // stale (counter of an older SYNC)
+  sim.on_frame(command(1, 2.0, 2), 5000);   // current: applied
+  sim.on_frame(command(1, 3.0, 2), 6000);   // repeated: ignored
+  sim.on_frame(command(2, 0.5, 2), 6000);
+  sim.on_frame(command(3, 0.5, 2), 6000);
+  hal::CanFrame bad = command(2, 1.0, 2);
+  bad.len = 2;                               // wrong length
+  sim.on_frame(bad, 6000);
+  hal::CanFrame unknown{0x123, 1, {0}};
+  sim.on_frame(unknown, 6000);
+  const auto& c = sim.counters();
+  CHECK(c.commands_stale == 1);
+  CHECK(c.commands_repeated == 1);
+  CHECK(c.commands_applied == 3);
+  CHECK(c.bad_length == 1);
+  CHECK(c.bad_unknown_id == 1);
+  sim.on_frame(frame_of(can::NmtCommand{can::NmtCommandSpecifier::kStop, 0}), 7000);
+  CHECK(sim.end() == rs::End::kNmtStop);
+  const auto run = sim.finish();
+  REQUIRE(run.trace.size() == 2);
+  CHECK(run.trace[1].V_v[0] == 2.0);  // the current command, not the stale or repeated one
+  CHECK(run.trace[1].V_v[1] == 0.5);
+}
+
+TEST_CASE("drive watchdog: no valid command for watchdog_s -> 0 V, EMCY 0x8250, pre-operational") {
+  auto& fx = fixture();
+  std::vector<hal::CanFrame> out;
+  rs::Options opt;
+  opt.watchdog_s = 0.05;
+  opt.idle_exit_s = 0.2;
+  rs::RobotSim sim(fx.sc, fx.table, opt, [&](const hal::CanFrame& f) {
+    out.push_back(f);
+    return hal::Status::kOk;
+  });
+  sim.start(0);
+  sim.on_frame(frame_of(can::NmtCommand{can::NmtCommandSpecifier::kStart, 0}), 0);
+  sim.on_frame(frame_of(can::Sync{1}), 1'000'000);
+  for (std::uint8_t n = 1; n <= 3; ++n) sim.on_frame(command(n, 5.0, 1), 2'000'000);
+  out.clear();
+  sim.poll(40'000'000);  // 38 ms after the commands: still within the watchdog
+  CHECK(sim.counters().watchdog_trips == 0);
+  CHECK(sim.next_deadline_ns() == 52'000'000u);
+  sim.poll(52'000'000);
+  CHECK(sim.counters().watchdog_trips == 3);
+  for (std::uint8_t n = 1; n <= 3; ++n) {
+    bool emcy = false, preop = false;
+    for (const auto& f : out) {
+      std::uint8_t node = 0;
+      can::Emcy e{};
+      can::Heartbeat h{};
+      if (f.id == can::emcy_id(n) && can::decode(f, node, e)) emcy = e.error_code == can::kEmcyRpdoTimeout;
+      if (f.id == can::heartbeat_id(n) && can::decode(f, node, h)) preop = h.state == can::NmtState::kPreOperational;
+    }
+    CHECK(emcy);
+    CHECK(preop);
+  }
+  // Commands are ignored until a new NMT Start; the voltage stays 0.
+  sim.on_frame(command(1, 5.0, 1), 60'000'000);
+  CHECK(sim.counters().commands_not_operational == 1);
+  sim.poll(300'000'000);
+  CHECK(sim.end() == rs::End::kControllerLost);
+  const auto run = sim.finish();
+  REQUIRE(run.trace.size() == 1);
+  CHECK(run.trace[0].V_v.isZero());
+}
+
+TEST_CASE("controller board: stale and repeated feedback are counted, missing feedback latches and sends 0 V") {
+  auto& fx = fixture();
+  can::LoopbackBus<2, 64> bus;
+  auto& cport = bus.port(0);
+  auto& dport = bus.port(1);
+  bool drives_alive = true;
+  rs::Options opt;
+  opt.inject_every = 1;  // every tick drive 1 also sends a stale and a repeated feedback
+  std::uint64_t now = 0;
+  rs::RobotSim sim(fx.sc, fx.table, opt, [&](const hal::CanFrame& f) { return dport.send(f); });
+  std::vector<hal::CanFrame> commands_after_death;
+  auto pump = [&] {
+    hal::CanFrame f{};
+    while (dport.receive(f, 0) == hal::Status::kOk) {
+      if (drives_alive) {
+        sim.on_frame(f, now);
+      } else if (f.id >= can::command_id(1) && f.id <= can::command_id(3)) {
+        commands_after_death.push_back(f);
+      }
+    }
+  };
+  auto clock = [&] { return now; };
+  using Env = repetita::ctrl::LockstepEnv<decltype(clock), decltype(pump)>;
+  Env env{clock, pump, 0.001, 0};
+  repetita::ctrl::BoardOptions bo;
+  bo.feedback_timeout_s = 0.0;
+  repetita::ctrl::CanBoard<can::LoopbackBus<2, 64>::Port, Env> board(cport, env, bo);
+  repetita::fw::Controller ctl;
+  REQUIRE(ctl.init(fx.table.view()) == repetita::fw::TableError::kOk);
+  sim.start(0);
+  hal::CanFrame f{};
+  REQUIRE(can::encode(can::NmtCommand{can::NmtCommandSpecifier::kStart, 0}, f));
+  board.send(f);
+  pump();
+  while (cport.receive(f, 0) == hal::Status::kOk) board.handle(f);
+  REQUIRE(board.drives_operational());
+  for (int k = 0; k < 20; ++k) {
+    now = static_cast<std::uint64_t>(k) * 1'000'000u;
+    const auto r = repetita::fw::run_one_tick(ctl, board);
+    REQUIRE(r.command.faults == 0u);
+  }
+  CHECK(board.counters().feedback_repeated == 20);
+  CHECK(board.counters().feedback_stale == 19);  // tick 0 has no previous counter
+  pump();                                        // the drives take tick 19's commands
+  drives_alive = false;                          // then the robot dies
+  const auto r = repetita::fw::run_one_tick(ctl, board);
+  CHECK((r.command.faults & repetita::fw::kFaultFeedbackMissing) != 0u);
+  pump();
+  REQUIRE(commands_after_death.size() == 3);
+  for (const auto& cmd : commands_after_death) {
+    std::uint8_t node = 0;
+    can::VoltageCommand v{};
+    REQUIRE(can::decode(cmd, node, v));
+    CHECK(v.voltage_v == 0.0);  // 0 V in the very tick the feedback was missing
+  }
+}
+
+TEST_CASE("codec-loopback SIL stays within the protocol's quantisation of the plain SIL run") {
+  auto& fx = fixture();
+  auto sc = fx.sc;
+  sc.duration_s = 2.0;
+  const auto plain = repetita::sil::run(sc, fx.table);
+  const auto codec = repetita::sil::run_codec_loopback(sc, fx.table);
+  REQUIRE(plain.trace.size() == codec.trace.size());
+  for (int j = 0; j < 3; ++j) {
+    const double a = plain.summary.max_abs_error_rad[j], b = codec.summary.max_abs_error_rad[j];
+    CHECK(std::abs(a - b) <= 0.01 * a);  // the protocol's < 1 % promise
+  }
+  double dv = 0;
+  for (std::size_t k = 0; k < plain.trace.size(); ++k) {
+    dv = std::max(dv, (plain.trace[k].V_v - codec.trace[k].V_v).cwiseAbs().maxCoeff());
+  }
+  CHECK(dv > 0.0);    // the codec really quantised something
+  CHECK(dv < 0.05);   // ... by about the 2 mV step plus the closed-loop difference
+  CHECK(codec.summary.faults == 0u);
+}
