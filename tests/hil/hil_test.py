@@ -130,9 +130,9 @@ def compare_with_sil(sil_dir, hil_dir, label):
 
 def case_lockstep(a, work, inject=False):
     d = a.duration if not inject else "3"  # cansend processes slow the guest: a shorter run
-    sil = sil_codec(a, work / "sil", d)
     out = work / "hil"
-    rc = hil(a, out, "--duration", d, *(["--inject"] if inject else []))
+    rc = hil(a, out, "--duration", d, *(["--inject"] if inject else []))  # first: it may skip (77)
+    sil = sil_codec(a, work / "sil", d)
     check(rc == 0, f"tools/hil exit status {rc}")
     if rc != 0:
         return
