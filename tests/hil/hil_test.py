@@ -177,7 +177,7 @@ def case_lockstep(a, work, inject=False):
 def case_faults(a, work):
     # 1. the robot (all drives) dies: the controller must go to 0 V within 3 ticks.
     out = work / "kill-sim"
-    hil(a, out, "--duration", "10", "--kill", "sim@1.0")
+    hil(a, out, "--duration", "10", "--kill", "sim@1.0", "--feedback-timeout-s", "0.5")
     info = json.loads((out / "hil.json").read_text())
     c = json.loads((out / "controller" / "ctrl_stats.json").read_text())
     check(info.get("killed") == "sim", "repetita-sim was killed mid-run")
@@ -194,7 +194,7 @@ def case_faults(a, work):
     check(any(n == "EMCY_Controller" and code == 0x6000 for _, n, code in emcy), "controller EMCY 0x6000 on the bus")
 
     # 2. the controller dies: every drive's watchdog -> 0 V, EMCY 0x8250, pre-operational.
-    wd = 0.2
+    wd = 0.5
     out = work / "kill-ctrl"
     hil(a, out, "--duration", "10", "--kill", "ctrl@1.0", "--watchdog-s", str(wd))
     info = json.loads((out / "hil.json").read_text())
