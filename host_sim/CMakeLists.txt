@@ -24,6 +24,6 @@ target_compile_options(repetita_plant PRIVATE ${REPETITA_DEBUG_O1})
 # Scenarios (gains/sim*.toml): read by the SIL runner and the robot-sim process.
 add_library(repetita_scenario scenario/src/scenario.cpp)
 target_include_directories(repetita_scenario PUBLIC scenario/include)
-target_link_libraries(repetita_scenario PUBLIC repetita::model)
+target_link_libraries(repetita_scenario PUBLIC repetita::model repetita::plant)
 repetita_warnings(repetita_scenario)
 add_subdirectory(robot_sim)

@@ -38,9 +38,7 @@ Outcome run(const scenario::Scenario& sc, const fw::GainTable& table, bool throu
   const double pi = 3.14159265358979323846, w = 0.1 * pi;
   const double sigma_s = table.header->sigma_s;
   model::RobotParams robot = model::load_robot(sc.true_robot);
-  sim::PlantOptions po;
-  po.inductance = sc.inductance;
-  po.substeps = sc.substeps;
+  const sim::PlantOptions& po = sc.plant;
   const model::Vec3 q0 = sc.start_on_trajectory ? model::Vec3(1, 1, 1) : sc.q0_rad;
   const model::Vec3 qd0 = sc.start_on_trajectory ? model::Vec3(0, 0, 0) : sc.qd0_radps;
   sim::Plant plant(robot, po, q0, qd0);

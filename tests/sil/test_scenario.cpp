@@ -59,8 +59,9 @@ TEST_CASE("scenario: every shipped scenario loads", "[scenario]") {
   const auto s3 = repetita::scenario::load_scenario(kGains + "sim3.toml");
   CHECK_FALSE(s3.tdc);
   const auto r2 = repetita::scenario::load_scenario(kGains + "real-sim2.toml");
-  CHECK(r2.inductance);
-  CHECK(r2.position == repetita::scenario::PositionSensor::kEncoder);
+  CHECK(r2.plant.inductance);
+  CHECK(r2.measurement.position == repetita::sim::MeasurementOptions::Position::encoder);
+  CHECK(r2.measurement.counts_per_rev == 1048576);
 }
 
 TEST_CASE("scenario: bad input names the file and the key", "[scenario]") {

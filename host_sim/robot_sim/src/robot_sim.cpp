@@ -30,16 +30,6 @@ const char* end_name(End e) {
 
 namespace {
 
-sim::MeasurementOptions measurement_options(const scenario::Scenario& sc) {
-  sim::MeasurementOptions o;
-  o.position = sc.position == scenario::PositionSensor::kExact ? sim::MeasurementOptions::Position::exact
-                                                               : sim::MeasurementOptions::Position::encoder;
-  o.counts_per_rev = sc.counts_per_rev;
-  o.velocity = sc.velocity == scenario::VelocitySensor::kExact
-                   ? sim::MeasurementOptions::Velocity::exact
-                   : sim::MeasurementOptions::Velocity::backward_difference;
-  return o;
-}
 
 std::uint64_t seconds_to_ns(double s) { return static_cast<std::uint64_t>(std::llround(s * 1e9)); }
 
@@ -59,7 +49,7 @@ struct RobotSim::Impl {
         send(std::move(fn)),
         sigma_s(table.sigma_s),
         v_max_v(static_cast<double>(table.header.v_max_v)),
-        meas(measurement_options(s)),
+        meas(s.measurement),
         dist(s.disturbance_seed, s.disturbance_amplitude_v, s.disturbance_hold_s) {
     table_name = table.name;
     riccati = table.diag.riccati;
@@ -73,10 +63,7 @@ struct RobotSim::Impl {
     const model::RobotParams truth = model::load_robot(sc.true_robot).nominal(sc.true_scale);
     const Vec3 q0 = sc.start_on_trajectory ? q_d.front() : sc.q0_rad;
     const Vec3 qd0 = sc.start_on_trajectory ? qd_d.front() : sc.qd0_radps;
-    sim::PlantOptions popt;
-    popt.inductance = sc.inductance;
-    popt.substeps = sc.substeps;
-    plant = std::make_unique<sim::Plant>(truth, popt, q0, qd0);
+    plant = std::make_unique<sim::Plant>(truth, sc.plant, q0, qd0);
   }
 
   void emit(const hal::CanFrame& f) {

@@ -53,10 +53,10 @@ Scenario load_scenario(const std::string& path) {
 
   const config::Fields plant = f.table("plant");
   plant.only({"inductance", "substeps"});
-  s.inductance = plant.boolean("inductance");
+  s.plant.inductance = plant.boolean("inductance");
   const long long substeps = plant.integer("substeps");
   if (substeps < 1 || substeps > 1000) plant.fail("substeps", "an integer in [1, 1000]", std::to_string(substeps));
-  s.substeps = static_cast<int>(substeps);
+  s.plant.substeps = static_cast<int>(substeps);
 
   const config::Fields dist = f.table("disturbance");
   dist.only({"seed", "amplitude_v", "hold_s"});
@@ -69,15 +69,18 @@ Scenario load_scenario(const std::string& path) {
   const config::Fields meas = f.table("measurement");
   meas.only({"position", "counts_per_rev", "velocity"});
   const std::string pos = meas.one_of("position", {"exact", "encoder"});
-  s.position = pos == "exact" ? PositionSensor::kExact : PositionSensor::kEncoder;
-  if (s.position == PositionSensor::kEncoder) {
-    s.counts_per_rev = meas.integer("counts_per_rev");
-    if (s.counts_per_rev < 4) meas.fail("counts_per_rev", "an integer >= 4", std::to_string(s.counts_per_rev));
+  using Meas = sim::MeasurementOptions;
+  s.measurement.position = pos == "exact" ? Meas::Position::exact : Meas::Position::encoder;
+  if (s.measurement.position == Meas::Position::encoder) {
+    s.measurement.counts_per_rev = meas.integer("counts_per_rev");
+    if (s.measurement.counts_per_rev < 4) {
+      meas.fail("counts_per_rev", "an integer >= 4", std::to_string(s.measurement.counts_per_rev));
+    }
   } else if (meas.has("counts_per_rev")) {
     meas.fail("counts_per_rev", "no value when position = \"exact\"", "a value");
   }
   const std::string vel = meas.one_of("velocity", {"exact", "difference"});
-  s.velocity = vel == "exact" ? VelocitySensor::kExact : VelocitySensor::kBackwardDifference;
+  s.measurement.velocity = vel == "exact" ? Meas::Velocity::exact : Meas::Velocity::backward_difference;
 
   if (f.has("paper")) {
     const config::Fields paper = f.table("paper");

@@ -63,16 +63,6 @@ Vec3 to_vec3(const float* v) {
   return Vec3(static_cast<double>(v[0]), static_cast<double>(v[1]), static_cast<double>(v[2]));
 }
 
-sim::MeasurementOptions measurement_options(const scenario::Scenario& sc) {
-  sim::MeasurementOptions o;
-  o.position = sc.position == scenario::PositionSensor::kExact ? sim::MeasurementOptions::Position::exact
-                                                               : sim::MeasurementOptions::Position::encoder;
-  o.counts_per_rev = sc.counts_per_rev;
-  o.velocity = sc.velocity == scenario::VelocitySensor::kExact
-                   ? sim::MeasurementOptions::Velocity::exact
-                   : sim::MeasurementOptions::Velocity::backward_difference;
-  return o;
-}
 
 }  // namespace
 
@@ -105,12 +95,8 @@ Run run(const scenario::Scenario& sc, const gaingen::GeneratedTable& table) {
   const gaingen::StepDetail& k0 = table.full.front();
   const Vec3 q0 = sc.start_on_trajectory ? k0.q_d : sc.q0_rad;
   const Vec3 qd0 = sc.start_on_trajectory ? k0.qd_d : sc.qd0_radps;
-
-  sim::PlantOptions popt;
-  popt.inductance = sc.inductance;
-  popt.substeps = sc.substeps;
-  sim::Plant plant(truth, popt, q0, qd0);
-  sim::MeasurementModel meas(measurement_options(sc));
+  sim::Plant plant(truth, sc.plant, q0, qd0);
+  sim::MeasurementModel meas(sc.measurement);
   sim::DisturbanceGenerator dist(sc.disturbance_seed, sc.disturbance_amplitude_v, sc.disturbance_hold_s);
 
   fw::Controller ctl;

@@ -4,6 +4,8 @@
 // runner and by the robot-sim process, so both run the same case.
 #pragma once
 
+#include "repetita/sim/plant.hpp"
+
 #include <Eigen/Core>
 
 #include <cstdint>
@@ -11,9 +13,6 @@
 #include <string>
 
 namespace repetita::scenario {
-
-enum class PositionSensor { kExact, kEncoder };
-enum class VelocitySensor { kExact, kBackwardDifference };
 
 struct PaperReference {
   std::string figure;                                    // e.g. "Fig. 5"
@@ -35,16 +34,13 @@ struct Scenario {
   Eigen::Vector3d q0_rad = Eigen::Vector3d::Zero();
   Eigen::Vector3d qd0_radps = Eigen::Vector3d::Zero();
 
-  bool inductance = false;           // DESIGN item 7: neglected (paper) or modelled
-  int substeps = 10;                 // RK4 sub-steps per control period
+  sim::PlantOptions plant;           // [plant]: inductance (DESIGN item 7), RK4 sub-steps
 
   std::uint64_t disturbance_seed = 1;
   double disturbance_amplitude_v = 4.0;   // DESIGN item 5
   double disturbance_hold_s = 2.0;
 
-  PositionSensor position = PositionSensor::kExact;
-  std::int64_t counts_per_rev = 0;        // encoder counts per joint revolution
-  VelocitySensor velocity = VelocitySensor::kExact;
+  sim::MeasurementOptions measurement;    // [measurement]: exact or encoder q, exact or differenced qd
 
   PaperReference paper;
 };
