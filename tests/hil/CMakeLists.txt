@@ -11,7 +11,10 @@ endif()
 foreach(case lockstep inject faults realtime)
   add_test(NAME hil.${case}
            COMMAND /usr/bin/python3 ${HIL_TEST} ${case} ${HIL_ARGS} --work ${CMAKE_CURRENT_BINARY_DIR}/${case})
-  set_tests_properties(hil.${case} PROPERTIES LABELS "hil" TIMEOUT 420 SKIP_RETURN_CODE 77)
+  # One UML guest at a time: these runs are timing-sensitive (feedback timeouts) and a
+  # second guest on a 2-core machine is what stalls the first.
+  set_tests_properties(hil.${case} PROPERTIES LABELS "hil" TIMEOUT 420 SKIP_RETURN_CODE 77
+                       RESOURCE_LOCK repetita_uml_guest)
 endforeach()
 
 # The same nodes without a bus (LoopbackBus): drive watchdog, stale/repeated frames,
