@@ -56,24 +56,23 @@ Mat6 backward_step(const Mat6& P_next, const Mat6& A, const Mat63& B, const Mat6
   return joseph(P_next, A, B, Q, R, G);
 }
 
-RiccatiResult paper_forward(const std::vector<Mat6>& A, const std::vector<Mat63>& B, const Mat6& Q, const Mat3& R,
-                            double tol, int max_periods) {
-  check_sizes(A, B, max_periods);
-  const std::size_t n = A.size();
+namespace {
+
+// Runs whole periods of `sweep` (which fills r.K and r.P for one period, carrying its
+// own Riccati state across the wrap) until K and P of two successive periods agree
+// within `tol` (the periodicity rule, `residual`), or max_periods have run.
+template <class Sweep>
+RiccatiResult iterate_periods(std::size_t n, double tol, int max_periods, Sweep sweep) {
   RiccatiResult r;
   r.K.assign(n, Mat36::Zero());
   r.P.assign(n, Mat6::Zero());
   std::vector<Mat36> previous(n, Mat36::Zero());
   std::vector<Mat6> previous_P(n, Mat6::Zero());
-  Mat6 p = Mat6::Zero();  // p_{-1} = 0
   r.residual = std::numeric_limits<double>::infinity();
   for (int period = 1; period <= max_periods; ++period) {
     r.K.swap(previous);
     r.P.swap(previous_P);
-    for (std::size_t k = 0; k < n; ++k) {
-      p = paper_forward_step(p, A[k], B[k], Q, R, &r.K[k]);
-      r.P[k] = p;
-    }
+    sweep(r);
     r.periods = period;
     if (period >= 2) {
       r.residual = residual(r.K, previous);
@@ -87,35 +86,30 @@ RiccatiResult paper_forward(const std::vector<Mat6>& A, const std::vector<Mat63>
   return r;
 }
 
+}  // namespace
+
+RiccatiResult paper_forward(const std::vector<Mat6>& A, const std::vector<Mat63>& B, const Mat6& Q, const Mat3& R,
+                            double tol, int max_periods) {
+  check_sizes(A, B, max_periods);
+  Mat6 p = Mat6::Zero();  // p_{-1} = 0
+  return iterate_periods(A.size(), tol, max_periods, [&](RiccatiResult& r) {
+    for (std::size_t k = 0; k < A.size(); ++k) {
+      p = paper_forward_step(p, A[k], B[k], Q, R, &r.K[k]);
+      r.P[k] = p;
+    }
+  });
+}
+
 RiccatiResult periodic_backward(const std::vector<Mat6>& A, const std::vector<Mat63>& B, const Mat6& Q,
                                 const Mat3& R, double tol, int max_periods) {
   check_sizes(A, B, max_periods);
-  const std::size_t n = A.size();
-  RiccatiResult r;
-  r.K.assign(n, Mat36::Zero());
-  r.P.assign(n, Mat6::Zero());
-  std::vector<Mat36> previous(n, Mat36::Zero());
-  std::vector<Mat6> previous_P(n, Mat6::Zero());
   Mat6 P = Mat6::Zero();  // P_N = 0 for the first sweep
-  r.residual = std::numeric_limits<double>::infinity();
-  for (int period = 1; period <= max_periods; ++period) {
-    r.K.swap(previous);
-    r.P.swap(previous_P);
-    for (std::size_t i = n; i-- > 0;) {
+  return iterate_periods(A.size(), tol, max_periods, [&](RiccatiResult& r) {
+    for (std::size_t i = A.size(); i-- > 0;) {
       r.P[i] = P;  // P_{k+1}
       P = backward_step(P, A[i], B[i], Q, R, &r.K[i]);
     }
-    r.periods = period;
-    if (period >= 2) {
-      r.residual = residual(r.K, previous);
-      r.p_residual = residual(r.P, previous_P);
-      if (r.residual < tol && r.p_residual < tol) {
-        r.converged = true;
-        break;
-      }
-    }
-  }
-  return r;
+  });
 }
 
 }  // namespace repetita::gaingen
