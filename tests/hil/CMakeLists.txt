@@ -17,6 +17,23 @@ foreach(case lockstep inject faults realtime)
                        RESOURCE_LOCK repetita_uml_guest)
 endforeach()
 
+# Fault injection on the bus (tools/faults/run --check): repetita-ctrl on vcan0,
+# repetita-fault-gateway, repetita-sim on vcan1, a representative subset of the faults of
+# docs/robustness.md with shorter runs, the same invariant checks I1-I3 as the full
+# run (one code path), plus: every fault was exercised. One UML guest for all.
+set(GATEWAY_FAULTS baseline loss-1% delay-2T duplicate babble error-frames ctrl-restart)
+set(GATEWAY_ARGS --check --build ${CMAKE_BINARY_DIR} --out ${CMAKE_CURRENT_BINARY_DIR}/gateway
+    --duration 0.5 --timeout 300)
+foreach(f ${GATEWAY_FAULTS})
+  list(APPEND GATEWAY_ARGS --only ${f})
+endforeach()
+if(REPETITA_SANITIZE)
+  list(APPEND GATEWAY_ARGS --native-only)
+endif()
+add_test(NAME hil.gateway COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/faults/run ${GATEWAY_ARGS})
+set_tests_properties(hil.gateway PROPERTIES LABELS "hil" TIMEOUT 330 SKIP_RETURN_CODE 77
+                     RESOURCE_LOCK repetita_uml_guest)
+
 # The same nodes without a bus (LoopbackBus): drive watchdog, stale/repeated frames,
 # missing feedback -> 0 V, codec-loopback SIL vs plain SIL. Runs in every build.
 add_executable(test_hil_nodes test_nodes.cpp)

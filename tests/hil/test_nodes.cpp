@@ -218,3 +218,88 @@ TEST_CASE("codec-loopback SIL stays within the protocol's quantisation of the pl
   CHECK(dv < 0.05);   // ... by about the 2 mV step plus the closed-loop difference
   CHECK(codec.summary.faults == 0u);
 }
+
+TEST_CASE("trajectory_table: the trajectory and header fields repetita-sim reads, as generate() makes them") {
+  auto& fx = fixture();
+  const auto t = rs::trajectory_table(repetita::gaingen::load_controller_config(fx.sc.controller_config));
+  CHECK(t.name == fx.table.name);
+  CHECK(t.sigma_s == fx.table.sigma_s);
+  CHECK(t.header.v_max_v == fx.table.header.v_max_v);
+  CHECK(t.header.stride == fx.table.header.stride);
+  CHECK(t.diag.riccati == fx.table.diag.riccati);
+  REQUIRE(t.full.size() == fx.table.full.size());
+  bool same = true;
+  for (std::size_t k = 0; k < t.full.size(); ++k) {
+    same = same && t.full[k].q_d == fx.table.full[k].q_d && t.full[k].qd_d == fx.table.full[k].qd_d;
+  }
+  CHECK(same);  // bit-identical: the sim's truth error is the SIL one
+}
+
+// A babbling node (unknown id 0x7E5, as tools/faults/run's babble fault) floods the bus
+// from before the drives boot: the nodes must still boot and run, counting every
+// babble frame as an unknown id and acting on none.
+TEST_CASE("babble: drives boot and the loop runs under a flood of unknown-id frames, each counted and dropped") {
+  auto& fx = fixture();
+  can::LoopbackBus<3, 64> bus;
+  auto& cport = bus.port(0);
+  auto& dport = bus.port(1);
+  auto& babbler = bus.port(2);
+  rs::Options opt;
+  std::uint64_t now = 0;
+  rs::RobotSim sim(fx.sc, fx.table, opt, [&](const hal::CanFrame& f) { return dport.send(f); });
+  hal::CanFrame babble{};
+  babble.id = 0x7E5;
+  babble.len = 8;
+  long long babbled = 0;
+  auto flood = [&](int n) {
+    for (int i = 0; i < n; ++i) {
+      REQUIRE(babbler.send(babble) == hal::Status::kOk);
+      ++babbled;
+    }
+  };
+  auto pump = [&] {
+    hal::CanFrame f{};
+    while (dport.receive(f, 0) == hal::Status::kOk) sim.on_frame(f, now);
+    sim.poll(now);
+  };
+  auto clock = [&] { return now; };
+  using Env = repetita::ctrl::LockstepEnv<decltype(clock), decltype(pump)>;
+  Env env{clock, pump, 0.001, 0};
+  repetita::ctrl::BoardOptions bo;
+  bo.feedback_timeout_s = 0.0;
+  repetita::ctrl::CanBoard<can::LoopbackBus<3, 64>::Port, Env> board(cport, env, bo);
+  repetita::fw::Controller ctl;
+  REQUIRE(ctl.init(fx.table.view()) == repetita::fw::TableError::kOk);
+
+  hal::CanFrame f{};
+  auto drain_controller = [&] {
+    while (cport.receive(f, 0) == hal::Status::kOk) board.handle(f);
+  };
+  flood(20);  // before the drives boot
+  sim.start(0);
+  flood(20);
+  drain_controller();
+  REQUIRE(can::encode(can::NmtCommand{can::NmtCommandSpecifier::kStart, 0}, f));
+  board.send(f);
+  flood(20);
+  pump();
+  drain_controller();
+  REQUIRE(board.drives_operational());
+  const int ticks = 50;
+  for (int k = 0; k < ticks; ++k) {
+    now = static_cast<std::uint64_t>(k) * 1'000'000u;
+    flood(10);  // between every SYNC, feedback and command of the tick
+    const auto r = repetita::fw::run_one_tick(ctl, board);
+    REQUIRE(r.command.faults == 0u);
+    flood(10);
+  }
+  pump();
+  drain_controller();
+  CHECK(cport.dropped() == 0);
+  CHECK(dport.dropped() == 0);
+  CHECK(sim.counters().commands_applied == 3u * ticks);
+  CHECK(sim.counters().watchdog_trips == 0u);
+  CHECK(sim.counters().bad_unknown_id == static_cast<std::uint64_t>(babbled));
+  CHECK(board.counters().bad_unknown_id == static_cast<std::uint64_t>(babbled));
+  CHECK(sim.ticks() == ticks - 1);
+}

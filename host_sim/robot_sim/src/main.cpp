@@ -66,7 +66,10 @@ int main(int argc, char** argv) {
 
   try {
     const auto sc = repetita::scenario::load_scenario(scenario_path);
-    const auto table = repetita::sil::scenario_table(sc, controller);
+    // The trajectory only, not the whole gain table (see trajectory_table): start-up in
+    // a loaded UML guest is what a babbling node delayed past the controller's wait.
+    const auto table = rs::trajectory_table(
+        repetita::gaingen::load_controller_config(controller.empty() ? sc.controller_config : controller));
     if (duration_s >= 0) {
       opt.max_ticks = std::llround(duration_s / table.sigma_s) + 1;
     }

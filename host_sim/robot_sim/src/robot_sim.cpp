@@ -382,6 +382,27 @@ struct RobotSim::Impl {
   std::string events;
 };
 
+gaingen::GeneratedTable trajectory_table(const gaingen::ControllerConfig& cfg) {
+  gaingen::validate(cfg);
+  gaingen::GeneratedTable out;
+  out.name = cfg.name;
+  out.sigma_s = cfg.sigma_s;
+  const int n = cfg.n_steps();
+  out.header.n_steps = static_cast<std::uint32_t>(n);
+  out.header.stride = static_cast<std::uint32_t>(cfg.stride);
+  out.header.sigma_s = static_cast<float>(cfg.sigma_s);
+  out.header.v_max_v = static_cast<float>(cfg.v_max_v);
+  out.diag.riccati = gaingen::to_string(cfg.riccati);
+  out.full.resize(static_cast<std::size_t>(n));
+  for (int k = 0; k < n; ++k) {
+    gaingen::StepDetail& s = out.full[static_cast<std::size_t>(k)];
+    s.t_s = k * cfg.sigma_s;  // as generate(): t = k sigma
+    s.q_d = cfg.trajectory.q(s.t_s);
+    s.qd_d = cfg.trajectory.qd(s.t_s);
+  }
+  return out;
+}
+
 RobotSim::RobotSim(const scenario::Scenario& sc, const gaingen::GeneratedTable& table, Options opt, SendFn send)
     : p_(std::make_unique<Impl>(sc, table, opt, std::move(send))) {
   if (!(opt.watchdog_s > 0.0) || !(opt.heartbeat_s > 0.0)) {

@@ -70,6 +70,14 @@ struct Counters {
   std::uint64_t controller_emcy = 0;
 };
 
+// The parts of a generated table RobotSim reads (name, sigma_s, header.v_max_v and
+// stride, diag.riccati, full[k].q_d / qd_d), computed from the controller configuration
+// alone: no Riccati recursion, no stored steps (steps and full[k] gains stay empty).
+// Why: the drives only need the trajectory, and generate() takes ~3 s of CPU in a
+// User-Mode Linux guest; under a 1000 frames/s babble that guest's one CPU is so busy
+// that repetita-sim was not up before the controller gave up waiting (docs/robustness.md).
+gaingen::GeneratedTable trajectory_table(const gaingen::ControllerConfig& cfg);
+
 class RobotSim {
  public:
   using SendFn = std::function<hal::Status(const hal::CanFrame&)>;
