@@ -79,6 +79,27 @@ bool all_finite(const float* p, std::size_t n) {
   return true;
 }
 
+bool valid_estimator(const EstimatorParams& e) {
+  if (e.estimator > static_cast<std::uint32_t>(Estimator::kObserver)) return false;
+  if (e.current_lag > static_cast<std::uint32_t>(CurrentLag::kMeasured)) return false;
+  if (e.actuation_delay_steps > 1u) return false;
+  if (!all_finite(&e.tde_beta, 1) || !all_finite(&e.observer_gain[0][0], 3 * kJoints) ||
+      !all_finite(e.lag_decay, kJoints) || !all_finite(e.lag_gain, kJoints) ||
+      !all_finite(e.R_a_ohm, kJoints) || !all_finite(e.K_b_over_r, kJoints))
+    return false;
+  if (e.estimator == static_cast<std::uint32_t>(Estimator::kFiltered) &&
+      !(e.tde_beta > 0.f && e.tde_beta <= 1.f))
+    return false;
+  if (e.current_lag != static_cast<std::uint32_t>(CurrentLag::kNone)) {
+    for (int j = 0; j < kJoints; ++j) {
+      if (!(e.lag_decay[j] >= 0.f && e.lag_decay[j] < 1.f) || !(e.lag_gain[j] >= 0.f) ||
+          !(e.R_a_ohm[j] > 0.f) || !(e.K_b_over_r[j] >= 0.f))
+        return false;
+    }
+  }
+  return true;
+}
+
 TableError validate(const GainTable& t) {
   if (t.header == nullptr || t.steps == nullptr) return TableError::kNullPointer;
   const TableHeader& h = *t.header;
@@ -92,6 +113,7 @@ TableError validate(const GainTable& t) {
     return TableError::kBadInterpolation;
   if (!std::isfinite(h.sigma_s) || !(h.sigma_s > 0.f)) return TableError::kBadSigma;
   if (!std::isfinite(h.v_max_v) || !(h.v_max_v > 0.f)) return TableError::kBadVoltageLimit;
+  if (!valid_estimator(h.estimator)) return TableError::kBadEstimator;
   if (crc32(t.steps, sizeof(TableStep) * h.n_stored) != h.data_crc32)
     return TableError::kCrcMismatch;
   for (std::uint32_t i = 0; i < h.n_stored; ++i) {
@@ -121,6 +143,7 @@ const char* table_error_name(TableError e) {
     case TableError::kBadVoltageLimit: return "bad_voltage_limit";
     case TableError::kCrcMismatch: return "crc_mismatch";
     case TableError::kNonFiniteData: return "non_finite_data";
+    case TableError::kBadEstimator: return "bad_estimator";
   }
   return "unknown";
 }
@@ -137,6 +160,7 @@ const char* fault_name(std::uint32_t fault_bit) {
     case kFaultHalError: return "hal_error";
     case kFaultNonFinitePeriod: return "non_finite_period";
     case kFaultNonFiniteCommand: return "non_finite_command";
+    case kFaultCurrentMissing: return "current_missing";
     default: return "unknown";
   }
 }
@@ -166,6 +190,7 @@ TableError Controller::init(const GainTable& table, const Settings& settings) {
   linear_ = header_->interpolation == static_cast<std::uint32_t>(Interpolation::kLinear);
   sigma_s_ = header_->sigma_s;
   v_max_v_ = header_->v_max_v;
+  est_ = header_->estimator;
   faults_ = kFaultNone;
   reset(0u);
   return TableError::kOk;
@@ -177,23 +202,20 @@ void Controller::reset(std::uint32_t phase) {
     faults_ |= (faults_ == kFaultNone) ? kFaultNotInitialized : kFaultNone;
     return;
   }
-  phase_ = phase % n_steps_;
-  have_history_ = false;
-  last_timestamp_ns_ = 0u;
-  for (float& v : x_prev_) v = 0.f;
-  for (float& v : u_prev_) v = 0.f;
+  h_ = History{};
+  h_.phase = phase % n_steps_;
 }
 
 void Controller::enter_safe_state(std::uint32_t fault_bits) {
   faults_ |= fault_bits;
-  have_history_ = false;
+  h_.have = false;
 }
 
 void Controller::latch_fault(std::uint32_t fault_bits) { enter_safe_state(fault_bits); }
 
 Command Controller::safe_command() const {
   Command c{};  // every voltage and diagnostic 0
-  c.phase = phase_;
+  c.phase = h_.phase;
   c.faults = faults_;
   c.status = settings_.tdc_enabled ? kStatusNone : kStatusTdcOff;
   return c;
@@ -207,11 +229,19 @@ Command Controller::tick_without_measurement() {
 Command Controller::tick(const Measurement& m, float measured_period_s) {
   if (faults_ != kFaultNone) return safe_command();
 
+  const bool observer = est_.estimator == static_cast<std::uint32_t>(Estimator::kObserver);
+  const bool filtered = est_.estimator == static_cast<std::uint32_t>(Estimator::kFiltered);
+  const bool delayed = est_.actuation_delay_steps == 1u;
+  const std::uint32_t lag = est_.current_lag;
+  const bool lag_model = lag == static_cast<std::uint32_t>(CurrentLag::kModel);
+  const bool lag_measured = lag == static_cast<std::uint32_t>(CurrentLag::kMeasured);
+
   std::uint32_t bad = kFaultNone;
   if (!all_finite(m.q_rad, kJoints) || !all_finite(m.qd_radps, kJoints))
     bad |= kFaultNonFiniteMeasurement;
-  if (have_history_) {
-    if (m.timestamp_ns <= last_timestamp_ns_) bad |= kFaultStaleMeasurement;
+  if (lag_measured && (!m.has_current || !all_finite(m.i_a, kJoints))) bad |= kFaultCurrentMissing;
+  if (h_.have) {
+    if (m.timestamp_ns <= h_.last_timestamp_ns) bad |= kFaultStaleMeasurement;
     if (settings_.check_deadline) {
       if (!std::isfinite(measured_period_s) || measured_period_s < 0.f)
         bad |= kFaultNonFinitePeriod;
@@ -224,7 +254,9 @@ Command Controller::tick(const Measurement& m, float measured_period_s) {
     return safe_command();
   }
 
-  const std::uint32_t k = phase_;
+  // Table values at the measurement's phase k.
+  const std::uint32_t k = h_.phase;
+  const std::uint32_t k_next = (k + 1u == n_steps_) ? 0u : k + 1u;
   const Bracket b = bracket(k, stride_, n_stored_, linear_);
   const TableStep& s0 = steps_[b.s0];
   const TableStep& s1 = steps_[b.s1];
@@ -237,31 +269,96 @@ Command Controller::tick(const Measurement& m, float measured_period_s) {
   error_of(s0.q_d_rad, s1.q_d_rad, b.f, m.q_rad, x);
   error_of(s0.qd_d_radps, s1.qd_d_radps, b.f, m.qd_radps, x + kJoints);
   const Eigen::Map<const Vec6> xk(x);
-  const Vec3 xv = xk.tail<kJoints>();
 
-  // (32)
-  const Vec3 u1 = -(CMap36(cur.K) * xk);
-
-  if (!have_history_) {
-    // x_{-1} = x_0, u_{-1} = 0; step -1 of the periodic table is phase k-1 mod N.
+  if (!h_.have) {
+    // x_{-1} = x_0, u_{-1} = 0; step -1 of the periodic table is phase k-1 mod N. The
+    // drives held 0 V until now, so the modelled current starts at its 0 V value.
     TableStep prev;
     table_values_at(GainTable{header_, steps_, nullptr}, (k == 0u) ? n_steps_ - 1u : k - 1u,
                     prev);
-    for (int i = 0; i < kStates; ++i) x_prev_[i] = x[i];
-    for (int i = 0; i < kJoints; ++i) u_prev_[i] = 0.f;
+    for (int i = 0; i < kStates; ++i) h_.x_prev[i] = x[i];
+    for (int i = 0; i < kStates; ++i) h_.x_hat[i] = x[i];
+    for (int j = 0; j < kJoints; ++j) {
+      h_.u_prev[j] = h_.u_prev2[j] = h_.V_prev[j] = h_.V_prev2[j] = h_.d_v[j] = 0.f;
+      h_.i_hat[j] = lag_model ? -est_.K_b_over_r[j] * m.qd_radps[j] / est_.R_a_ohm[j] : 0.f;
+    }
     for (int i = 0; i < kJoints * kJoints; ++i) {
-      A_lower_prev_[i] = prev.A_lower[i];
-      B_lower_prev_[i] = prev.B_lower[i];
+      h_.A_lower_prev[i] = prev.A_lower[i];
+      h_.B_lower_prev[i] = prev.B_lower[i];
+    }
+  }
+  const CMap3 A_prev(h_.A_lower_prev);
+  const CMap3 B_prev(h_.B_lower_prev);
+  // The input that acted over [k-1, k]: a one-period-late drive applied u_{k-2}.
+  const CMapV3 a_prev(delayed ? h_.u_prev2 : h_.u_prev);
+  const float* V_acted = delayed ? h_.V_prev2 : h_.V_prev;
+
+  // The state fed back and the disturbance term d (velocity units; u2 = pinvB d).
+  float x_fb[kStates];
+  Vec3 d = Vec3::Zero();
+  if (observer) {
+    Eigen::Map<Vec6> xh(h_.x_hat);
+    Eigen::Map<Vec3> dv(h_.d_v);  // d = -w^: the disturbance with the sign of (25)
+    const Vec3 e_pred = xh.head<kJoints>() + sigma_s_ * xh.tail<kJoints>();
+    const Vec3 v_pred = A_prev * xh.tail<kJoints>() + B_prev * a_prev - dv;
+    for (int j = 0; j < kJoints; ++j) {
+      const float nu = x[j] - e_pred(j);  // position innovation; the measured qd is not used
+      xh(j) = e_pred(j) + est_.observer_gain[j][0] * nu;
+      xh(kJoints + j) = v_pred(j) + est_.observer_gain[j][1] * nu;
+      dv(j) = dv(j) - est_.observer_gain[j][2] * nu;
+    }
+    for (int i = 0; i < kStates; ++i) x_fb[i] = h_.x_hat[i];
+    if (settings_.tdc_enabled) d = dv;
+  } else {
+    for (int i = 0; i < kStates; ++i) x_fb[i] = x[i];
+    if (settings_.tdc_enabled) {
+      // (25), velocity rows only: pinv(B_k) = [0, Mh_k/sigma].
+      const Vec3 xv_prev = Eigen::Map<const Vec6>(h_.x_prev).tail<kJoints>();
+      const Vec3 raw = A_prev * xv_prev + B_prev * a_prev - xk.tail<kJoints>();
+      Eigen::Map<Vec3> dv(h_.d_v);
+      if (filtered) dv += est_.tde_beta * (raw - dv);
+      else dv = raw;
+      d = dv;
+    }
+  }
+  // Joint velocity now, as the estimator sees it (back-EMF of the current model).
+  float qd_now[kJoints];
+  for (int j = 0; j < kJoints; ++j) qd_now[j] = observer ? cur.qd_d_radps[j] - x_fb[kJoints + j] : m.qd_radps[j];
+  // Armature current now: measured, or the nominal circuit advanced over [k-1, k].
+  float i_now[kJoints] = {};
+  for (int j = 0; j < kJoints; ++j) {
+    if (lag_measured) i_now[j] = m.i_a[j];
+    if (lag_model) {
+      const float a = est_.lag_decay[j];
+      h_.i_hat[j] = a * h_.i_hat[j] +
+                    (1.f - a) * (V_acted[j] - est_.K_b_over_r[j] * qd_now[j]) / est_.R_a_ohm[j];
+      i_now[j] = h_.i_hat[j];
     }
   }
 
-  // (25), velocity rows only: pinv(B_k) = [0, Mh_k/sigma].
-  Vec3 u2 = Vec3::Zero();
-  if (settings_.tdc_enabled) {
-    const Vec3 xv_prev = Eigen::Map<const Vec6>(x_prev_).tail<kJoints>();
-    const Vec3 predicted = CMap3(A_lower_prev_) * xv_prev + CMap3(B_lower_prev_) * CMapV3(u_prev_);
-    u2 = CMap3(cur.pinvB_lower) * (predicted - xv);
+  // One period late: the command acts from k+1, so feed back the prediction
+  // x^_{k+1|k} = A_k x^_k + B_k (a_k - u2_k) and read the table at k+1.
+  const Vec3 u2_k = CMap3(cur.pinvB_lower) * d;
+  TableStep next;
+  const TableStep* cmd = &cur;
+  if (delayed) {
+    const Vec3 ev = Eigen::Map<const Vec6>(x_fb).tail<kJoints>();
+    const Vec3 v_next = CMap3(cur.A_lower) * ev + CMap3(cur.B_lower) * (CMapV3(h_.u_prev) - u2_k);
+    for (int j = 0; j < kJoints; ++j) {
+      x_fb[j] = x_fb[j] + sigma_s_ * ev(j);
+      x_fb[kJoints + j] = v_next(j);
+      if (lag != static_cast<std::uint32_t>(CurrentLag::kNone)) {  // the current at k+1
+        const float a = est_.lag_decay[j];
+        i_now[j] = a * i_now[j] + (1.f - a) * (h_.V_prev[j] - est_.K_b_over_r[j] * qd_now[j]) / est_.R_a_ohm[j];
+      }
+    }
+    table_values_at(GainTable{header_, steps_, nullptr}, k_next, next);
+    cmd = &next;
   }
+
+  // (32) and (25) at the command's phase.
+  const Vec3 u1 = -(CMap36(cmd->K) * Eigen::Map<const Vec6>(x_fb));
+  const Vec3 u2 = delayed ? Vec3(CMap3(cmd->pinvB_lower) * d) : u2_k;
 
   const Vec3 u = u1 + u2;
   // A finite but absurd measurement (say q = -1.9e36 rad from a corrupted sample) or
@@ -274,16 +371,27 @@ Command Controller::tick(const Measurement& m, float measured_period_s) {
   }
   std::uint32_t status = settings_.tdc_enabled ? kStatusNone : kStatusTdcOff;
   float u_applied[kJoints];
+  float V_sent[kJoints];
   for (int j = 0; j < kJoints; ++j) {
-    const float V_d = cur.V_d_v[j];
-    const float V_unclamped = V_d - u(j);
+    const float V_d = cmd->V_d_v[j];
+    const float V_star = V_d - u(j);  // what the current-free model asks for (18)
+    float V_unclamped = V_star;
+    const float g = est_.lag_gain[j];
+    float V_eff = 0.f;
+    if (lag != static_cast<std::uint32_t>(CurrentLag::kNone)) {
+      V_eff = est_.R_a_ohm[j] * i_now[j] + est_.K_b_over_r[j] * qd_now[j];
+      V_unclamped = V_star + g * (V_star - V_eff);
+    }
     float V = V_unclamped;
     if (V > v_max_v_) V = v_max_v_;
     if (V < -v_max_v_) V = -v_max_v_;
     const bool clamped = V != V_unclamped;
-    // Errata 9: the history keeps the input really applied, or the TDC term winds up.
-    u_applied[j] = clamped ? V_d - V : u(j);
+    // Errata 9: the history keeps the input really applied, or the TDC term winds up;
+    // with the lag inverted, the effective voltage that V gives.
+    const float V_star_applied = !clamped ? V_star : (lag != static_cast<std::uint32_t>(CurrentLag::kNone) ? (V + g * V_eff) / (1.f + g) : V);
+    u_applied[j] = clamped ? V_d - V_star_applied : u(j);
     if (clamped) status |= (kStatusVoltageLimitJoint0 << j);
+    V_sent[j] = V;
     c.V_v[j] = V;
     c.V_d_v[j] = V_d;
     c.u1_v[j] = u1(j);
@@ -291,20 +399,29 @@ Command Controller::tick(const Measurement& m, float measured_period_s) {
     c.e_rad[j] = x[j];
     c.ed_radps[j] = x[kJoints + j];
   }
+  if (!all_finite(V_sent, kJoints)) {
+    enter_safe_state(kFaultNonFiniteCommand);
+    return safe_command();
+  }
   c.status = status;
   c.saturated = (status & (kStatusVoltageLimitJoint0 | kStatusVoltageLimitJoint1 |
                            kStatusVoltageLimitJoint2)) != 0u;
   c.faults = faults_;
 
-  for (int i = 0; i < kStates; ++i) x_prev_[i] = x[i];
-  for (int j = 0; j < kJoints; ++j) u_prev_[j] = u_applied[j];
-  for (int i = 0; i < kJoints * kJoints; ++i) {
-    A_lower_prev_[i] = cur.A_lower[i];
-    B_lower_prev_[i] = cur.B_lower[i];
+  for (int i = 0; i < kStates; ++i) h_.x_prev[i] = x[i];
+  for (int j = 0; j < kJoints; ++j) {
+    h_.u_prev2[j] = h_.u_prev[j];
+    h_.u_prev[j] = u_applied[j];
+    h_.V_prev2[j] = h_.V_prev[j];
+    h_.V_prev[j] = V_sent[j];
   }
-  have_history_ = true;
-  last_timestamp_ns_ = m.timestamp_ns;
-  phase_ = (k + 1u == n_steps_) ? 0u : k + 1u;
+  for (int i = 0; i < kJoints * kJoints; ++i) {
+    h_.A_lower_prev[i] = cur.A_lower[i];
+    h_.B_lower_prev[i] = cur.B_lower[i];
+  }
+  h_.have = true;
+  h_.last_timestamp_ns = m.timestamp_ns;
+  h_.phase = k_next;
   return c;
 }
 

@@ -27,7 +27,7 @@ int main() {
   }
   g_header = TableHeader{kTableMagic, kTableFormatVersion, 4u, 1u, 4u,
                          static_cast<std::uint32_t>(Interpolation::kLinear), 1e-3f, 40.f, 0u,
-                         crc32(g_steps, sizeof g_steps)};
+                         crc32(g_steps, sizeof g_steps), EstimatorParams{}};
   Controller c;
   if (c.init(GainTable{&g_header, g_steps, "guard"}) != TableError::kOk) return 1;
   Measurement m{};

@@ -420,7 +420,22 @@ TEST_CASE("fw init: rejects each kind of bad table", "[firmware]") {
   };
   const Case cases[] = {
       {"magic", TableError::kBadMagic, [](OwnedTable& t) { t.header.magic ^= 1u; }},
-      {"version", TableError::kBadVersion, [](OwnedTable& t) { t.header.format_version = 2u; }},
+      {"version", TableError::kBadVersion, [](OwnedTable& t) { t.header.format_version = 1u; }},
+      {"estimator kind", TableError::kBadEstimator, [](OwnedTable& t) { t.header.estimator.estimator = 3u; }},
+      {"current lag kind", TableError::kBadEstimator, [](OwnedTable& t) { t.header.estimator.current_lag = 3u; }},
+      {"delay 2", TableError::kBadEstimator, [](OwnedTable& t) { t.header.estimator.actuation_delay_steps = 2u; }},
+      {"filter beta 0", TableError::kBadEstimator,
+       [](OwnedTable& t) {
+         t.header.estimator.estimator = static_cast<std::uint32_t>(Estimator::kFiltered);
+         t.header.estimator.tde_beta = 0.f;
+       }},
+      {"lag without resistance", TableError::kBadEstimator,
+       [](OwnedTable& t) {
+         t.header.estimator.current_lag = static_cast<std::uint32_t>(CurrentLag::kModel);
+         t.header.estimator.R_a_ohm[1] = 0.f;
+       }},
+      {"observer gain NaN", TableError::kBadEstimator,
+       [](OwnedTable& t) { t.header.estimator.observer_gain[2][1] = std::numeric_limits<float>::quiet_NaN(); }},
       {"zero steps", TableError::kZeroSteps, [](OwnedTable& t) { t.header.n_steps = 0u; }},
       {"stride 0", TableError::kBadStride, [](OwnedTable& t) { t.header.stride = 0u; }},
       {"stride not dividing N", TableError::kBadStride,

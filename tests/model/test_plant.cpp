@@ -176,7 +176,7 @@ TEST_CASE("encoder quantiser rounds to the nearest count", "[plant][measurement]
   Plant plant(p, PlantOptions{}, Vec3(0.1234, -1.0, 2.5), Vec3(0.0, 0.0, 0.0));
   sim::MeasurementOptions mo;
   mo.position = sim::MeasurementOptions::Position::encoder;
-  mo.counts_per_rev = cpr;
+  mo.counts_per_rev = {cpr, cpr, cpr};
   mo.velocity = sim::MeasurementOptions::Velocity::backward_difference;
   MeasurementModel meas(mo);
   const sim::Measurement m0 = meas.measure(plant);
@@ -195,6 +195,6 @@ TEST_CASE("encoder quantiser rounds to the nearest count", "[plant][measurement]
   const sim::Measurement me = ex.measure(plant);
   CHECK((me.q_rad - plant.state().q_rad).norm() == 0.0);
   CHECK((me.qd_radps - plant.state().qd_radps).norm() == 0.0);
-  mo.counts_per_rev = 0;
+  mo.counts_per_rev = {0, 0, 0};
   CHECK_THROWS_AS(MeasurementModel(mo), std::invalid_argument);
 }

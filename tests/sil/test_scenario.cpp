@@ -52,16 +52,28 @@ TEST_CASE("scenario: every shipped scenario loads", "[scenario]") {
     CHECK(sc.duration_s == 40.0);
     ++n;
   }
-  CHECK(n == 12);
+  CHECK(n == 26);  // the paper's 6 and the 20 realistic ones (issue 8)
   const auto s1 = repetita::scenario::load_scenario(kGains + "sim1.toml");
   CHECK_FALSE(s1.start_on_trajectory);
   CHECK(s1.q0_rad == Eigen::Vector3d(0.0, 0.5, 2.0));
   const auto s3 = repetita::scenario::load_scenario(kGains + "sim3.toml");
   CHECK_FALSE(s3.tdc);
-  const auto r2 = repetita::scenario::load_scenario(kGains + "real-sim2.toml");
+  const auto r2 = repetita::scenario::load_scenario(kGains + "real-sim2-encoder.toml");
   CHECK(r2.plant.inductance);
+  CHECK(r2.plant.inductance_scale == 1.0);
+  CHECK(r2.plant.actuation_delay_steps == 0);
   CHECK(r2.measurement.position == repetita::sim::MeasurementOptions::Position::encoder);
-  CHECK(r2.measurement.counts_per_rev == 1048576);
+  // 16 384 counts per motor revolution behind the r = 0.01 gear: 1 638 400 per joint revolution.
+  CHECK(r2.measurement.counts_per_rev[0] == 1638400);
+  CHECK(r2.measurement.counts_per_rev[2] == 1638400);
+  CHECK_FALSE(r2.measurement.current);
+  const auto r2d = repetita::scenario::load_scenario(kGains + "real-sim2-delay.toml");
+  CHECK(r2d.plant.actuation_delay_steps == 1);
+  const auto r2c = repetita::scenario::load_scenario(kGains + "real-sim2.toml");
+  CHECK(r2c.measurement.current);
+  CHECK(r2c.measurement.position == repetita::sim::MeasurementOptions::Position::exact);
+  const auto r2l = repetita::scenario::load_scenario(kGains + "real-sim2-encoder-La2.toml");
+  CHECK(r2l.plant.inductance_scale == 2.0);
 }
 
 TEST_CASE("scenario: bad input names the file and the key", "[scenario]") {

@@ -5,12 +5,13 @@ add_library(repetita_gaingen
   src/riccati.cpp
   src/generate.cpp
   src/emit.cpp
+  src/stability.cpp
 )
 add_library(repetita::gaingen ALIAS repetita_gaingen)
 target_include_directories(repetita_gaingen PUBLIC include)
 target_link_libraries(repetita_gaingen
   PUBLIC repetita::model repetita_firmware_headers Eigen3::Eigen
-  PRIVATE nlohmann_json::nlohmann_json)
+  PRIVATE repetita_firmware nlohmann_json::nlohmann_json)
 repetita_warnings(repetita_gaingen)
 # The generator is a build tool that runs at every table rebuild: compile it optimised
 # even in Debug (sanitizers stay on), as LLVM does with its tablegen. -O0 Eigen makes the

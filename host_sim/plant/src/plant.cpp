@@ -25,7 +25,14 @@ Plant::Plant(model::RobotParams true_params, PlantOptions options, const Vec3& q
   Jm_over_r2_ = per_motor(p_, [](const model::Motor& m) { return m.J_m / (m.r * m.r); });
   Bm_over_r2_ = per_motor(p_, [](const model::Motor& m) { return m.B_m / (m.r * m.r); });
   Ra_ = per_motor(p_, [](const model::Motor& m) { return m.R_a; });
-  La_ = per_motor(p_, [](const model::Motor& m) { return m.L_a; });
+  if (!(opt_.inductance_scale > 0.0) || !std::isfinite(opt_.inductance_scale)) {
+    throw std::invalid_argument("Plant: inductance_scale must be finite and > 0");
+  }
+  if (opt_.actuation_delay_steps != 0 && opt_.actuation_delay_steps != 1) {
+    throw std::invalid_argument("Plant: actuation_delay_steps must be 0 or 1, got " +
+                                std::to_string(opt_.actuation_delay_steps));
+  }
+  La_ = opt_.inductance_scale * per_motor(p_, [](const model::Motor& m) { return m.L_a; });
   if (opt_.inductance && !(La_.minCoeff() > 0.0)) {
     throw std::invalid_argument("Plant: inductance modelled but some motor has L_a <= 0");
   }
@@ -62,7 +69,12 @@ Plant::Deriv Plant::derivative(const State& x, const Vec3& u_v) const {
 
 void Plant::step(const Vec3& V_v, const Vec3& xi_v, double dt_s) {
   if (!(dt_s > 0.0) || !std::isfinite(dt_s)) throw std::invalid_argument("Plant::step: dt_s must be finite and > 0");
-  const Vec3 u = V_v + xi_v;
+  Vec3 applied = V_v;
+  if (opt_.actuation_delay_steps == 1) {
+    applied = pending_V_v_;
+    pending_V_v_ = V_v;
+  }
+  const Vec3 u = applied + xi_v;
   const double h = dt_s / opt_.substeps;
   const auto add = [](const State& x, const Deriv& d, double s) {
     State y;
@@ -124,9 +136,11 @@ Vec3 DisturbanceGenerator::at(double t_s) {
 }
 
 MeasurementModel::MeasurementModel(MeasurementOptions options) : opt_(options) {
-  if (opt_.position == MeasurementOptions::Position::encoder && opt_.counts_per_rev <= 0) {
-    throw std::invalid_argument("MeasurementModel: counts_per_rev must be > 0 with an encoder, got " +
-                                std::to_string(opt_.counts_per_rev));
+  for (long long cpr : opt_.counts_per_rev) {
+    if (opt_.position == MeasurementOptions::Position::encoder && cpr <= 0) {
+      throw std::invalid_argument("MeasurementModel: counts_per_rev must be > 0 with an encoder, got " +
+                                  std::to_string(cpr));
+    }
   }
 }
 
@@ -139,10 +153,10 @@ Measurement MeasurementModel::measure(const Plant& plant) {
   m.t_s = plant.time_s();
   const State& x = plant.state();
   if (opt_.position == MeasurementOptions::Position::encoder) {
-    const double rad_per_count = kTwoPi / static_cast<double>(opt_.counts_per_rev);
-    for (int j = 0; j < 3; ++j) {
-      m.counts[static_cast<std::size_t>(j)] = counts(x.q_rad(j), opt_.counts_per_rev);
-      m.q_rad(j) = static_cast<double>(m.counts[static_cast<std::size_t>(j)]) * rad_per_count;
+    for (std::size_t j = 0; j < 3; ++j) {
+      const long long cpr = opt_.counts_per_rev[j];
+      m.counts[j] = counts(x.q_rad(static_cast<int>(j)), cpr);
+      m.q_rad(static_cast<int>(j)) = static_cast<double>(m.counts[j]) * (kTwoPi / static_cast<double>(cpr));
     }
   } else {
     m.q_rad = x.q_rad;
@@ -156,6 +170,7 @@ Measurement MeasurementModel::measure(const Plant& plant) {
   } else {
     m.qd_radps = Vec3::Zero();
   }
+  if (opt_.current) m.i_a = plant.current_a();
   previous_ = m;
   have_previous_ = true;
   return m;

@@ -2,6 +2,7 @@
 
 #include "repetita/model/toml_fields.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
@@ -52,11 +53,20 @@ Scenario load_scenario(const std::string& path) {
   }
 
   const config::Fields plant = f.table("plant");
-  plant.only({"inductance", "substeps"});
+  plant.only({"inductance", "substeps", "inductance_scale", "actuation_delay_steps"});
   s.plant.inductance = plant.boolean("inductance");
   const long long substeps = plant.integer("substeps");
   if (substeps < 1 || substeps > 1000) plant.fail("substeps", "an integer in [1, 1000]", std::to_string(substeps));
   s.plant.substeps = static_cast<int>(substeps);
+  if (plant.has("inductance_scale")) {
+    if (!s.plant.inductance) plant.fail("inductance_scale", "no value when inductance = false", "a value");
+    s.plant.inductance_scale = plant.positive("inductance_scale");
+  }
+  if (plant.has("actuation_delay_steps")) {
+    const long long delay = plant.integer("actuation_delay_steps");
+    if (delay != 0 && delay != 1) plant.fail("actuation_delay_steps", "0 or 1", std::to_string(delay));
+    s.plant.actuation_delay_steps = static_cast<int>(delay);
+  }
 
   const config::Fields dist = f.table("disturbance");
   dist.only({"seed", "amplitude_v", "hold_s"});
@@ -67,20 +77,41 @@ Scenario load_scenario(const std::string& path) {
   s.disturbance_hold_s = dist.positive("hold_s");
 
   const config::Fields meas = f.table("measurement");
-  meas.only({"position", "counts_per_rev", "velocity"});
-  const std::string pos = meas.one_of("position", {"exact", "encoder"});
+  meas.only({"position", "counts_per_rev", "counts_per_motor_rev", "velocity", "current"});
+  const std::string pos = meas.one_of("position", {"exact", "encoder", "motor_encoder"});
   using Meas = sim::MeasurementOptions;
   s.measurement.position = pos == "exact" ? Meas::Position::exact : Meas::Position::encoder;
-  if (s.measurement.position == Meas::Position::encoder) {
-    s.measurement.counts_per_rev = meas.integer("counts_per_rev");
-    if (s.measurement.counts_per_rev < 4) {
-      meas.fail("counts_per_rev", "an integer >= 4", std::to_string(s.measurement.counts_per_rev));
+  const bool joint_encoder = pos == "encoder";
+  const bool motor_encoder = pos == "motor_encoder";
+  if (!joint_encoder && meas.has("counts_per_rev")) {
+    meas.fail("counts_per_rev", "no value unless position = \"encoder\"", "a value");
+  }
+  if (!motor_encoder && meas.has("counts_per_motor_rev")) {
+    meas.fail("counts_per_motor_rev", "no value unless position = \"motor_encoder\"", "a value");
+  }
+  if (joint_encoder) {
+    const long long cpr = meas.integer("counts_per_rev");
+    if (cpr < 4) meas.fail("counts_per_rev", "an integer >= 4", std::to_string(cpr));
+    s.measurement.counts_per_rev = {cpr, cpr, cpr};
+  } else if (motor_encoder) {
+    // On the motor shaft, before the gear: n counts per motor revolution are n / r per
+    // joint revolution (joint resolution 2 pi r / n).
+    const long long n = meas.integer("counts_per_motor_rev");
+    if (n < 4) meas.fail("counts_per_motor_rev", "an integer >= 4", std::to_string(n));
+    const model::RobotParams robot = model::load_robot(s.true_robot).nominal(s.true_scale);
+    for (std::size_t j = 0; j < 3; ++j) {
+      const double per_joint = static_cast<double>(n) / robot.motors[j].r;
+      const double whole = std::round(per_joint);
+      if (!(whole >= 4.0) || whole > 9.0e15 || std::abs(per_joint - whole) > 1e-6 * whole) {
+        meas.fail("counts_per_motor_rev", "a count that is a whole number per joint revolution (n / r of motor " +
+                                              std::to_string(j + 1) + ")", std::to_string(n));
+      }
+      s.measurement.counts_per_rev[j] = static_cast<long long>(whole);
     }
-  } else if (meas.has("counts_per_rev")) {
-    meas.fail("counts_per_rev", "no value when position = \"exact\"", "a value");
   }
   const std::string vel = meas.one_of("velocity", {"exact", "difference"});
   s.measurement.velocity = vel == "exact" ? Meas::Velocity::exact : Meas::Velocity::backward_difference;
+  s.measurement.current = meas.has("current") ? meas.boolean("current") : false;
 
   if (f.has("paper")) {
     const config::Fields paper = f.table("paper");

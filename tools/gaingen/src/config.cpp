@@ -97,6 +97,24 @@ Vec3 Trajectory::qdd(double t_s) const {
   return out;
 }
 
+const char* to_string(fw::Estimator e) {
+  switch (e) {
+    case fw::Estimator::kPaper: return "paper";
+    case fw::Estimator::kFiltered: return "filtered";
+    case fw::Estimator::kObserver: return "observer";
+  }
+  return "unknown";
+}
+
+const char* to_string(fw::CurrentLag c) {
+  switch (c) {
+    case fw::CurrentLag::kNone: return "none";
+    case fw::CurrentLag::kModel: return "model";
+    case fw::CurrentLag::kMeasured: return "measured";
+  }
+  return "unknown";
+}
+
 const char* to_string(Riccati r) { return r == Riccati::kPaperForward ? "paper-forward" : "periodic"; }
 
 int ControllerConfig::n_steps() const { return static_cast<int>(std::llround(trajectory.period_s / sigma_s)); }
@@ -108,7 +126,7 @@ ControllerConfig load_controller_config(const std::string& path) {
   cfg.name = std::filesystem::path(path).stem().string();
 
   const config::Fields top(root, path);
-  top.only({"nominal", "trajectory", "sigma_s", "v_max_v", "lqr", "table"});
+  top.only({"nominal", "trajectory", "sigma_s", "v_max_v", "lqr", "table", "estimator"});
 
   const config::Fields nominal = top.table("nominal");
   nominal.only({"robot", "scale"});
@@ -159,6 +177,29 @@ ControllerConfig load_controller_config(const std::string& path) {
   cfg.stride = static_cast<int>(stride);
   cfg.interpolation =
       table.one_of("interpolation", {"linear", "hold"}) == "linear" ? fw::Interpolation::kLinear : fw::Interpolation::kHold;
+
+  if (top.has("estimator")) {
+    const config::Fields est = top.table("estimator");
+    est.only({"tde", "tde_bandwidth_hz", "observer_bandwidth_hz", "current_lag", "actuation_delay_steps"});
+    EstimatorConfig& e = cfg.estimator;
+    const std::string tde = est.one_of("tde", {"paper", "filtered", "observer"});
+    e.tde = tde == "paper" ? fw::Estimator::kPaper : tde == "filtered" ? fw::Estimator::kFiltered : fw::Estimator::kObserver;
+    // Each constant belongs to one variant: given for another, it is a mistake.
+    const auto only_for = [&](const char* key, fw::Estimator owner, double* dst) {
+      if (e.tde == owner) {
+        *dst = est.positive(key);
+      } else if (est.has(key)) {
+        est.fail(key, std::string("no value unless tde = \"") + to_string(owner) + "\"", "a value");
+      }
+    };
+    only_for("tde_bandwidth_hz", fw::Estimator::kFiltered, &e.tde_bandwidth_hz);
+    only_for("observer_bandwidth_hz", fw::Estimator::kObserver, &e.observer_bandwidth_hz);
+    const std::string c = est.one_of("current_lag", {"none", "model", "measured"});
+    e.current_lag = c == "none" ? fw::CurrentLag::kNone : c == "model" ? fw::CurrentLag::kModel : fw::CurrentLag::kMeasured;
+    const long long d = est.integer("actuation_delay_steps");
+    if (d != 0 && d != 1) est.fail("actuation_delay_steps", "0 or 1", std::to_string(d));
+    e.actuation_delay_steps = static_cast<int>(d);
+  }
 
   validate(cfg);  // before the robot: cheaper checks first, each naming its key
   cfg.nominal = model::load_robot(cfg.robot_file).nominal(cfg.nominal_scale);
@@ -224,6 +265,19 @@ void validate(const ControllerConfig& cfg) {
     fail(cfg, "table.stride", "a divisor of n_steps = " + std::to_string(n_steps), std::to_string(cfg.stride));
   }
   if (!(cfg.nominal_scale > 0.0)) fail(cfg, "nominal.scale", "a number > 0", num(cfg.nominal_scale));
+
+  // Discrete poles must stay inside the unit circle and be representable: below Nyquist.
+  const EstimatorConfig& e = cfg.estimator;
+  const double nyquist_hz = 0.5 / cfg.sigma_s;
+  if (e.tde == fw::Estimator::kFiltered && !(e.tde_bandwidth_hz > 0.0 && e.tde_bandwidth_hz < nyquist_hz)) {
+    fail(cfg, "estimator.tde_bandwidth_hz", "a number in (0, " + num(nyquist_hz) + ") Hz", num(e.tde_bandwidth_hz));
+  }
+  if (e.tde == fw::Estimator::kObserver && !(e.observer_bandwidth_hz > 0.0 && e.observer_bandwidth_hz < nyquist_hz)) {
+    fail(cfg, "estimator.observer_bandwidth_hz", "a number in (0, " + num(nyquist_hz) + ") Hz", num(e.observer_bandwidth_hz));
+  }
+  if (e.actuation_delay_steps != 0 && e.actuation_delay_steps != 1) {
+    fail(cfg, "estimator.actuation_delay_steps", "0 or 1", std::to_string(e.actuation_delay_steps));
+  }
 }
 
 std::string canonical_text(const ControllerConfig& cfg) {
@@ -279,6 +333,11 @@ std::string canonical_text(const ControllerConfig& cfg) {
   hx(cfg.periodicity_tol);
   os << "max_periods " << cfg.max_periods << "\nstride " << cfg.stride << " interpolation "
      << static_cast<unsigned>(cfg.interpolation) << '\n';
+  const EstimatorConfig& e = cfg.estimator;
+  os << "estimator " << to_string(e.tde) << ' ';
+  hx(e.tde_bandwidth_hz);
+  hx(e.observer_bandwidth_hz);
+  os << to_string(e.current_lag) << " delay " << e.actuation_delay_steps << '\n';
   return os.str();
 }
 

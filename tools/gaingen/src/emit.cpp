@@ -74,7 +74,26 @@ std::string emit_source(const GeneratedTable& t, const std::string& symbol, cons
      << "    /*v_max_v*/ " << float_literal(h.v_max_v) << ",\n"
      << "    /*config_hash*/ " << hex32(h.config_hash) << ",\n"
      << "    /*data_crc32*/ " << hex32(h.data_crc32) << ",\n"
-     << "};\n\n"
+     << "    /*estimator*/ {" << h.estimator.estimator << "u, " << h.estimator.current_lag << "u, "
+     << h.estimator.actuation_delay_steps << "u, " << float_literal(h.estimator.tde_beta) << ",\n        ";
+  {
+    const fw::EstimatorParams& e = h.estimator;
+    os << "{";
+    for (int j = 0; j < 3; ++j) {
+      row(os, "l", e.observer_gain[j], 3);
+      os << (j < 2 ? ", " : "");
+    }
+    os << "},\n        ";
+    row(os, "lag_decay", e.lag_decay, 3);
+    os << ", ";
+    row(os, "lag_gain", e.lag_gain, 3);
+    os << ",\n        ";
+    row(os, "R_a", e.R_a_ohm, 3);
+    os << ", ";
+    row(os, "K_b_over_r", e.K_b_over_r, 3);
+    os << "},\n";
+  }
+  os << "};\n\n"
      << "const repetita::fw::TableStep kSteps[" << t.steps.size() << "] = {\n";
   for (std::size_t i = 0; i < t.steps.size(); ++i) {
     const fw::TableStep& s = t.steps[i];
@@ -130,6 +149,22 @@ std::string report_json(const GeneratedTable& t) {
   j["max_interp_error_V_d_v"] = d.max_interp_error_V_d_v;
   j["max_rel_interp_error_V_d"] = d.max_rel_interp_error_V_d;
   j["max_abs_V_d_v"] = d.max_abs_V_d_v;
+  const fw::EstimatorParams& e = h.estimator;
+  j["estimator"] = to_string(static_cast<fw::Estimator>(e.estimator));
+  j["current_lag"] = to_string(static_cast<fw::CurrentLag>(e.current_lag));
+  j["actuation_delay_steps"] = e.actuation_delay_steps;
+  j["tde_beta"] = static_cast<double>(e.tde_beta);
+  nlohmann::ordered_json gains = nlohmann::ordered_json::array();
+  for (const auto& g : e.observer_gain) gains.push_back({static_cast<double>(g[0]), static_cast<double>(g[1]), static_cast<double>(g[2])});
+  j["observer_gain"] = gains;
+  nlohmann::ordered_json loop = nlohmann::ordered_json::array();
+  for (const LoopStability& l : d.loop) {
+    loop.push_back({{"inductance_scale", l.inductance_scale},
+                    {"max_spectral_radius", l.max_spectral_radius},
+                    {"stable", l.max_spectral_radius < 1.0},
+                    {"worst_t_s", l.worst_t_s}});
+  }
+  j["loop_stability"] = loop;
   j["config_hash"] = h.config_hash;
   j["data_crc32"] = h.data_crc32;
   return j.dump(2) + "\n";

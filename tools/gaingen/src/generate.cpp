@@ -2,6 +2,7 @@
 
 #include "repetita/firmware/crc32.hpp"
 #include "repetita/gaingen/riccati.hpp"
+#include "repetita/gaingen/stability.hpp"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
@@ -37,6 +38,63 @@ double spectral_radius(const Mat6& m) {
 constexpr int kFloats = static_cast<int>(sizeof(fw::TableStep) / sizeof(float));
 const float* flat(const fw::TableStep& s) { return reinterpret_cast<const float*>(&s); }
 float* flat(fw::TableStep& s) { return reinterpret_cast<float*>(&s); }
+
+// Observer gains [l_e, l_v, l_w] for one joint (docs/derivation.md §8): the model
+// e' = e + sigma ed, ed' = a_v ed + w, w' = w, position measured, correction form
+// x^ = x^- + l (y - C x^-). The estimation error then evolves by (A - l C A), whose three
+// poles Ackermann's formula puts at z0 = exp(-2 pi f sigma): l = phi(A) O^-1 [0 0 1]^T,
+// phi(z) = (z - z0)^3, O = [CA; CA^2; CA^3].
+Eigen::Vector3d observer_gain(double a_v, double sigma, double bandwidth_hz) {
+  Eigen::Matrix3d A;
+  A << 1.0, sigma, 0.0, 0.0, a_v, 1.0, 0.0, 0.0, 1.0;
+  const Eigen::RowVector3d C(1.0, 0.0, 0.0);
+  Eigen::Matrix3d O;
+  O.row(0) = C * A;
+  O.row(1) = C * A * A;
+  O.row(2) = C * A * A * A;
+  const double z0 = std::exp(-2.0 * 3.14159265358979323846 * bandwidth_hz * sigma);
+  const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
+  const Eigen::Matrix3d phi = (A - z0 * I) * (A - z0 * I) * (A - z0 * I);
+  return phi * O.inverse() * Eigen::Vector3d(0.0, 0.0, 1.0);
+}
+
+// The header's estimator block: the configured variant and its constants, from the
+// NOMINAL model (the controller knows nothing else).
+fw::EstimatorParams estimator_params(const ControllerConfig& cfg, const std::vector<StepDetail>& full) {
+  const EstimatorConfig& e = cfg.estimator;
+  const double sigma = cfg.sigma_s;
+  fw::EstimatorParams p{};
+  p.estimator = static_cast<std::uint32_t>(e.tde);
+  p.current_lag = static_cast<std::uint32_t>(e.current_lag);
+  p.actuation_delay_steps = static_cast<std::uint32_t>(e.actuation_delay_steps);
+  p.tde_beta = e.tde == fw::Estimator::kFiltered
+                   ? static_cast<float>(1.0 - std::exp(-2.0 * 3.14159265358979323846 * e.tde_bandwidth_hz * sigma))
+                   : 1.f;
+  for (int j = 0; j < 3; ++j) {
+    const model::Motor& m = cfg.nominal.motors[static_cast<std::size_t>(j)];
+    if (e.tde == fw::Estimator::kObserver) {
+      double a_v = 0.0;  // the velocity's own decay per step, averaged over the period
+      for (const StepDetail& s : full) a_v += s.A(3 + j, 3 + j);
+      a_v /= static_cast<double>(full.size());
+      const Eigen::Vector3d l = observer_gain(a_v, sigma, e.observer_bandwidth_hz);
+      for (int i = 0; i < 3; ++i) p.observer_gain[j][i] = static_cast<float>(l(i));
+    }
+    if (e.current_lag != fw::CurrentLag::kNone) {
+      if (!(m.L_a > 0.0)) {
+        throw ConfigError(cfg.file + ": estimator.current_lag: expected a nominal robot with L_a > 0 on every motor, got L_a = " +
+                          num(m.L_a) + " H on motor " + std::to_string(j + 1));
+      }
+      const double tau = m.L_a / m.R_a;
+      const double a = std::exp(-sigma / tau);
+      const double c = tau / sigma * (1.0 - a);  // mean of the current's step response over one period
+      p.lag_decay[j] = static_cast<float>(a);
+      p.lag_gain[j] = static_cast<float>(c / (1.0 - c));
+    }
+    p.R_a_ohm[j] = static_cast<float>(m.R_a);
+    p.K_b_over_r[j] = static_cast<float>(m.K_b / m.r);
+  }
+  return p;
+}
 
 }  // namespace
 
@@ -149,6 +207,7 @@ GeneratedTable generate(const ControllerConfig& cfg) {
   h.v_max_v = static_cast<float>(cfg.v_max_v);
   out.canonical_config = canonical_text(cfg);
   h.config_hash = fw::crc32(out.canonical_config.data(), out.canonical_config.size());
+  h.estimator = estimator_params(cfg, out.full);
   out.steps.reserve(h.n_stored);
   for (std::size_t k = 0; k < un; k += static_cast<std::size_t>(cfg.stride)) {
     out.steps.push_back(to_table_step(out.full[k], sigma));
@@ -204,6 +263,7 @@ GeneratedTable generate(const ControllerConfig& cfg) {
   d.max_rel_interp_error = k_max > 0.0 ? k_err / k_max : k_err;
   d.max_interp_error_V_d_v = v_err;
   d.max_rel_interp_error_V_d = d.max_abs_V_d_v > 0.0 ? v_err / d.max_abs_V_d_v : v_err;
+  d.loop = check_loop_stability(out, cfg, {0.0, 0.5, 1.0, 2.0});
   d.generation_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
 }

@@ -33,7 +33,9 @@ class SilBoard {
     for (int j = 0; j < 3; ++j) {
       s.q_rad[j] = static_cast<float>(m.q_rad[j]);
       s.qd_radps[j] = static_cast<float>(m.qd_radps[j]);
+      s.i_a[j] = static_cast<float>(m.i_a[j]);
     }
+    s.has_current = meas_.options().current;
     s.timestamp_ns = now_ns();
     last_ = s;
     return hal::Status::kOk;
@@ -81,6 +83,13 @@ void summarize(const std::vector<TraceRow>& trace, Summary& s) {
     s.max_abs_voltage_v = s.max_abs_voltage_v.cwiseMax(r.V_v.cwiseAbs());
   }
   s.final_error_norm_rad = trace.empty() ? 0.0 : trace.back().e_rad.norm();
+  s.settle_1e3_s = 0.0;
+  double sum_dV2 = 0.0;
+  for (std::size_t i = 0; i < trace.size(); ++i) {
+    if (trace[i].e_rad.norm() >= 1e-3) s.settle_1e3_s = (i + 1 < trace.size()) ? trace[i + 1].t_s : trace[i].t_s;
+    if (i > 0) sum_dV2 += (trace[i].V_v - trace[i - 1].V_v).squaredNorm();
+  }
+  s.rms_dV_v = trace.size() > 1 ? std::sqrt(sum_dV2 / (3.0 * static_cast<double>(trace.size() - 1))) : 0.0;
 }
 
 Run run(const scenario::Scenario& sc, const gaingen::GeneratedTable& table) {
@@ -167,6 +176,8 @@ void write_summary_json(const Summary& s, const std::string& path) {
   j["final_error_norm_rad"] = s.final_error_norm_rad;
   j["max_abs_voltage_v"] = arr(s.max_abs_voltage_v);
   j["saturated_ticks"] = s.saturated_ticks;
+  j["settle_1e3_s"] = s.settle_1e3_s;
+  j["rms_dV_v"] = s.rms_dV_v;
   j["faults"] = s.faults;
   j["first_fault_t_s"] = s.first_fault_t_s;
   std::ofstream f(path);

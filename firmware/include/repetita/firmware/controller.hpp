@@ -17,6 +17,17 @@
 //   V_k  = clamp(V_d,k - (u1_k + u2_k), +-v_max)        (18)
 // After init()/reset(): x_{-1} = x_0, u_{-1} = 0 (paper, after eq. 36), with the
 // table at phase N-1 standing for step -1 (the trajectory is periodic).
+//
+// Variants beyond the paper (TableHeader::estimator, docs/derivation.md §8), chosen
+// offline in the controller TOML; the paper's law is estimator = kPaper, no current
+// lag, no delay, and gives bit-identical commands to the law above:
+//   kFiltered   d_k = d_{k-1} + beta (d_raw,k - d_{k-1}), d_raw the bracket of (25)
+//   kObserver   x^ and w^ from the position error: predict e^ + sigma ed^,
+//               A_lower ed^ + B_lower a_{k-1} + w^, w^; correct with gains l * (e - e^-)
+//   delay 1     the drive applies V_k at k+1: feed back x^_{k+1|k} = A_k x^_k +
+//               B_k (a_k - u2_k) with the table at phase k+1
+//   current lag V = V* + g (V* - (R_a i + K_b/r qd)): inverts the nominal L_a/R_a lag
+//               over one period, i measured or from the nominal circuit model
 #pragma once
 
 #include <cstdint>
@@ -80,9 +91,30 @@ class Controller {
 
   void set_tdc_enabled(bool on) { settings_.tdc_enabled = on; }
 
+  // Everything tick() carries from one period to the next. Exposed so that the gain
+  // generator can probe tick() as the linear map it is (its stability check runs this
+  // very law, not a copy) and so tests can inspect it.
+  struct History {
+    std::uint32_t phase;            // phase index of the NEXT tick
+    bool have;                      // false: next tick uses x_{-1} = x_0, u_{-1} = 0
+    std::uint64_t last_timestamp_ns;
+    float x_prev[kStates];          // x_{k-1} (the measured error; kObserver: unused)
+    float u_prev[kJoints];          // applied u_{k-1} = V_d - V*_{k-1} (current-free sense)
+    float u_prev2[kJoints];         // u_{k-2}: what a one-period-late drive applied over [k-1, k]
+    float V_prev[kJoints];          // V_{k-1} sent to the drive
+    float V_prev2[kJoints];         // V_{k-2}
+    float d_v[kJoints];             // disturbance term in velocity units: u2 = pinvB d_v
+    float x_hat[kStates];           // kObserver: estimated error state
+    float i_hat[kJoints];           // CurrentLag::kModel: estimated armature current
+    float A_lower_prev[kJoints * kJoints];  // table A_lower at k-1
+    float B_lower_prev[kJoints * kJoints];  // table B_lower at k-1
+  };
+  const History& history() const { return h_; }
+  void set_history(const History& h) { h_ = h; }
+
   std::uint32_t faults() const { return faults_; }
   bool ok() const { return faults_ == kFaultNone; }
-  std::uint32_t phase() const { return phase_; }
+  std::uint32_t phase() const { return h_.phase; }
   std::uint32_t n_steps() const { return n_steps_; }
   float sigma_s() const { return sigma_s_; }
   float v_max_v() const { return v_max_v_; }
@@ -102,15 +134,11 @@ class Controller {
   float sigma_s_ = 0.f;
   float v_max_v_ = 0.f;
 
+  EstimatorParams est_{};
+
   // State between ticks: fixed-size.
   std::uint32_t faults_ = kFaultNotInitialized;
-  std::uint32_t phase_ = 0u;         // phase index of the NEXT tick
-  bool have_history_ = false;        // false: next tick uses x_{-1} = x_0, u_{-1} = 0
-  std::uint64_t last_timestamp_ns_ = 0u;
-  float x_prev_[kStates] = {};       // x_{k-1}
-  float u_prev_[kJoints] = {};       // applied u_{k-1} = V_d,k-1 - V_{k-1}
-  float A_lower_prev_[kJoints * kJoints] = {};  // table A_lower at k-1
-  float B_lower_prev_[kJoints * kJoints] = {};  // table B_lower at k-1
+  History h_{};
 };
 
 // Table values at phase p (0 <= p < N), interpolated per the header; exposed for

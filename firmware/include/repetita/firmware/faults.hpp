@@ -24,6 +24,8 @@ enum Fault : std::uint32_t {
   kFaultNonFinitePeriod = 1u << 7,        // the measured period is NaN, Inf or negative
   kFaultNonFiniteCommand = 1u << 8,       // the law gave NaN/Inf (float32 overflow on a
                                           // finite but absurd measurement or table value)
+  kFaultCurrentMissing = 1u << 9,         // the table's law needs the measured current and
+                                          // the sample has none, or a non-finite one
 };
 
 // Bit flags in the status word (Command::status): limits active this tick, not faults.
@@ -49,6 +51,7 @@ enum class TableError : std::uint8_t {
   kBadVoltageLimit = 9,     // v_max_v not finite or <= 0
   kCrcMismatch = 10,        // CRC32 of steps[0..n_stored) != data_crc32
   kNonFiniteData = 11,      // a NaN or Inf inside the table data
+  kBadEstimator = 12,       // header.estimator: unknown variant or constants out of range
 };
 
 // Short stable names for logs ("bad_magic"); never null.

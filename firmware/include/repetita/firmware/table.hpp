@@ -15,7 +15,7 @@ inline constexpr int kJoints = 3;
 inline constexpr int kStates = 2 * kJoints;
 
 inline constexpr std::uint32_t kTableMagic = 0x51544452u;  // "RDTQ" little-endian
-inline constexpr std::uint32_t kTableFormatVersion = 1u;
+inline constexpr std::uint32_t kTableFormatVersion = 2u;  // 2: the estimator block
 
 // One stored step k of the period (all float32, row-major matrices).
 struct TableStep {
@@ -31,6 +31,35 @@ static_assert(sizeof(TableStep) == 54 * sizeof(float), "TableStep must be unpadd
 
 enum class Interpolation : std::uint32_t { kHold = 0, kLinear = 1 };
 
+// How the disturbance / model-error term u2 is estimated (docs/derivation.md §8).
+enum class Estimator : std::uint32_t {
+  kPaper = 0,     // eq. (25) as printed: one-step time-delay estimate from measured qd
+  kFiltered = 1,  // (25) through a first-order low-pass with coefficient tde_beta
+  kObserver = 2,  // per-joint observer of [e, ed, w] from the position error only
+};
+
+// How the command accounts for the armature current lag L_a/R_a (docs/derivation.md §8).
+enum class CurrentLag : std::uint32_t {
+  kNone = 0,      // the paper: the current is taken to follow the voltage at once
+  kModel = 1,     // current estimated by the nominal circuit model, lag inverted
+  kMeasured = 2,  // current measured by the drive (EncoderSample::i_a), lag inverted
+};
+
+// The variant of the law the generator chose (controller TOML [estimator]); all zeros
+// but `estimator = kPaper` is the paper's law unchanged. Per-joint values are nominal.
+struct EstimatorParams {
+  std::uint32_t estimator;              // Estimator
+  std::uint32_t current_lag;            // CurrentLag
+  std::uint32_t actuation_delay_steps;  // 0, or 1: the drive applies a command one period late
+  float tde_beta;                       // kFiltered: coefficient in (0, 1]
+  float observer_gain[kJoints][3];      // kObserver: gains on the position innovation for e, ed, w
+  float lag_decay[kJoints];             // a = exp(-sigma R_a / L_a)
+  float lag_gain[kJoints];              // g = c / (1 - c), c = (L_a / (R_a sigma)) (1 - a)
+  float R_a_ohm[kJoints];               // armature resistance
+  float K_b_over_r[kJoints];            // back-EMF constant on the joint side [V s/rad]
+};
+static_assert(sizeof(EstimatorParams) == 25 * sizeof(float), "EstimatorParams must be unpadded");
+
 struct TableHeader {
   std::uint32_t magic;           // kTableMagic
   std::uint32_t format_version;  // kTableFormatVersion
@@ -42,6 +71,7 @@ struct TableHeader {
   float v_max_v;                 // voltage limit, eq. (18)
   std::uint32_t config_hash;     // CRC32 of the generating configuration's bytes
   std::uint32_t data_crc32;      // CRC32 (IEEE 802.3) of steps[0 .. n_stored)
+  EstimatorParams estimator;     // which variant of the law, and its constants
 };
 
 // What the firmware is given: a header and its data, both in flash.

@@ -29,6 +29,8 @@ struct EncoderSample {
   float q_rad[kJoints];       // joint position (after the gear)
   float qd_radps[kJoints];    // joint velocity
   std::uint64_t timestamp_ns; // when it was sampled (monotonic clock); must advance
+  float i_a[kJoints];         // armature current, when the drive measures it
+  bool has_current;           // i_a is valid (false: the drive reports no current)
 };
 
 // Motor armature voltages to apply, one per joint.

@@ -32,6 +32,13 @@ struct PlantOptions {
   // Motor circuits open (bridge off): no current, so no motor torque and no back-EMF
   // damping; V and xi are ignored. For energy checks and drive-off faults.
   bool open_circuit = false;
+  // True L_a = inductance_scale * the robot file's L_a (real inductance varies with
+  // current and temperature; the realistic cases sweep it). Only with inductance.
+  double inductance_scale = 1.0;
+  // 0: the drive applies each command at once (the paper). 1: it applies it at the next
+  // SYNC, one period late, as synchronous CANopen PDOs do; step() then applies the V of
+  // the previous call (0 V before the first) and keeps this one for the next.
+  int actuation_delay_steps = 0;
 };
 
 struct State {
@@ -43,12 +50,15 @@ struct State {
 class Plant {
  public:
   // Throws std::invalid_argument for substeps < 1, non-finite initial state, or
-  // inductance requested with some L_a <= 0. With inductance the initial current is
+  // inductance requested with some L_a <= 0, inductance_scale not finite and > 0, or
+  // actuation_delay_steps not 0 or 1. With inductance the initial current is
   // the zero-voltage steady state i = -K_b qd0 / (r R_a).
   Plant(model::RobotParams true_params, PlantOptions options, const Vec3& q0_rad, const Vec3& qd0_radps);
 
-  // Advances by dt_s with V_v and xi_v held constant (zero-order hold), in
-  // options.substeps RK4 steps. Throws std::invalid_argument if dt_s is not > 0.
+  // Advances by dt_s with the applied voltage and xi_v held constant (zero-order hold),
+  // in options.substeps RK4 steps. The applied voltage is V_v, or with
+  // actuation_delay_steps = 1 the previous call's V_v. Throws std::invalid_argument if
+  // dt_s is not > 0.
   void step(const Vec3& V_v, const Vec3& xi_v, double dt_s);
 
   const State& state() const { return x_; }
@@ -76,6 +86,7 @@ class Plant {
   State x_;
   double t_s_ = 0.0;
   Vec3 last_u_v_ = Vec3::Zero();
+  Vec3 pending_V_v_ = Vec3::Zero();  // the command a delayed drive applies next
   Vec3 Kb_over_r_, Km_over_r_, Jm_over_r2_, Bm_over_r2_, Ra_, La_;
 };
 
@@ -109,9 +120,13 @@ struct MeasurementOptions {
   enum class Position { exact, encoder };
   enum class Velocity { exact, backward_difference };
   Position position = Position::exact;
-  // Encoder counts per joint revolution (after the gear); used with Position::encoder.
-  long long counts_per_rev = 0;
+  // Encoder counts per JOINT revolution, per joint, used with Position::encoder. A
+  // motor-shaft encoder of n counts per motor revolution gives n / r per joint
+  // revolution (the scenario loader does that conversion).
+  std::array<long long, 3> counts_per_rev{};
   Velocity velocity = Velocity::exact;
+  // The drives also report the measured armature current (Plant::current_a()).
+  bool current = false;
 };
 
 struct Measurement {
@@ -119,6 +134,7 @@ struct Measurement {
   Vec3 q_rad = Vec3::Zero();     // exact, or counts * 2 pi / counts_per_rev
   Vec3 qd_radps = Vec3::Zero();  // exact, or backward difference of q_rad
   std::array<long long, 3> counts{};  // encoder counts (0 with exact position)
+  Vec3 i_a = Vec3::Zero();       // armature current, when MeasurementOptions::current
 };
 
 // What the controller sees. Call measure() once per control period, in time order:
@@ -126,7 +142,7 @@ struct Measurement {
 // (no previous sample) reports qd = 0 rather than the exact velocity.
 class MeasurementModel {
  public:
-  // Throws std::invalid_argument if the encoder is selected with counts_per_rev <= 0.
+  // Throws std::invalid_argument if the encoder is selected with a counts_per_rev <= 0.
   explicit MeasurementModel(MeasurementOptions options);
   Measurement measure(const Plant& plant);
 

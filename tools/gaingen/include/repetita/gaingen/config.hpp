@@ -42,6 +42,18 @@ enum class Riccati {
 };
 const char* to_string(Riccati r);  // "paper-forward" | "periodic"
 
+// [estimator]: the variant of the law (fw::EstimatorParams; docs/derivation.md §8).
+// Absent: the paper's law.
+struct EstimatorConfig {
+  fw::Estimator tde = fw::Estimator::kPaper;
+  double tde_bandwidth_hz = 0.0;       // kFiltered: low-pass corner, beta = 1 - exp(-2 pi f sigma)
+  double observer_bandwidth_hz = 0.0;  // kObserver: all three poles at exp(-2 pi f sigma)
+  fw::CurrentLag current_lag = fw::CurrentLag::kNone;
+  int actuation_delay_steps = 0;       // 1: the drives apply each command one period late
+};
+const char* to_string(fw::Estimator e);   // "paper" | "filtered" | "observer"
+const char* to_string(fw::CurrentLag c);  // "none" | "model" | "measured"
+
 struct ControllerConfig {
   std::string file;        // the config path as given (used in error messages)
   std::string name;        // file stem, e.g. "paper-95"; becomes GainTable::name
@@ -61,6 +73,8 @@ struct ControllerConfig {
 
   int stride = 1;
   fw::Interpolation interpolation = fw::Interpolation::kLinear;
+
+  EstimatorConfig estimator;
 
   // N = period_s / sigma_s (validate() has checked it is whole).
   int n_steps() const;

@@ -25,6 +25,15 @@ struct StepDetail {
   Mat6 P;                 // the Riccati p K_k was computed from (see RiccatiResult::P)
 };
 
+// The frozen-time check of the complete sampled loop at one true inductance
+// (stability.hpp): max over the stored steps k of rho(Phi_k), Phi_k the one-period map
+// of plant (L_a modelled) + controller + estimator + delay.
+struct LoopStability {
+  double inductance_scale = 0.0;  // true L_a / nominal L_a; 0 = inductance neglected
+  double max_spectral_radius = 0.0;
+  double worst_t_s = 0.0;         // where the maximum is
+};
+
 struct Diagnostics {
   std::string riccati;                    // "paper-forward" | "periodic"
   int periods_iterated = 0;               // periods the recursion ran until periodic
@@ -43,6 +52,7 @@ struct Diagnostics {
   double max_interp_error_V_d_v = 0.0;
   double max_rel_interp_error_V_d = 0.0;
   double max_abs_V_d_v = 0.0;             // max over k, joints of |V_d|
+  std::vector<LoopStability> loop;        // per true inductance, see LoopStability
   double generation_s = 0.0;              // wall time of generate()
 };
 

@@ -40,6 +40,11 @@ struct Summary {
   double final_error_norm_rad = 0.0;
   Vec3 max_abs_voltage_v = Vec3::Zero();
   long long saturated_ticks = 0;
+  // Time from which ||e|| stays below 1e-3 rad to the end (0: always below; the
+  // duration: never settles). The set-point cases' "error vanishes" figure.
+  double settle_1e3_s = 0.0;
+  // Voltage chatter: rms over ticks and joints of V_k - V_{k-1}.
+  double rms_dV_v = 0.0;
   unsigned faults = 0;            // latched fault word at the end (0 = none)
   double first_fault_t_s = -1.0;  // -1: never
   long long ticks = 0;
