@@ -129,7 +129,7 @@ std::uint32_t data_crc32(const std::vector<fw::TableStep>& steps) {
   return fw::crc32(steps.data(), steps.size() * sizeof(fw::TableStep));
 }
 
-GeneratedTable generate(const ControllerConfig& cfg) {
+GeneratedTable generate(const ControllerConfig& cfg, const std::vector<double>& check_inductance_scales) {
   const auto t0 = std::chrono::steady_clock::now();
   validate(cfg);
   const int n = cfg.n_steps();
@@ -263,7 +263,7 @@ GeneratedTable generate(const ControllerConfig& cfg) {
   d.max_rel_interp_error = k_max > 0.0 ? k_err / k_max : k_err;
   d.max_interp_error_V_d_v = v_err;
   d.max_rel_interp_error_V_d = d.max_abs_V_d_v > 0.0 ? v_err / d.max_abs_V_d_v : v_err;
-  d.loop = check_loop_stability(out, cfg, {0.0, 0.5, 1.0, 2.0});
+  d.loop = check_loop_stability(out, cfg, check_inductance_scales);
   d.generation_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
 }

@@ -14,6 +14,7 @@
 #include <fstream>
 #include <iostream>
 #include <stdexcept>
+#include <vector>
 
 namespace {
 
@@ -54,6 +55,11 @@ int main(int argc, char** argv) {
   app.add_option("--report", report_path, "JSON report to write");
   app.add_option("--dump-csv", csv_path, "CSV to write: one row per step k with t, K_k (18, row-major), V_d,k (3)");
   app.add_option("--depfile", depfile_path, "Makefile-style dependency file (outputs: config, robot file)");
+  std::vector<double> scales{0.0, 0.5, 1.0, 2.0};
+  app.add_option("--check-inductance-scales", scales,
+                 "true L_a / nominal L_a at which to check the sampled loop's stability (0 = neglected)")
+      ->delimiter(',')
+      ->check(CLI::NonNegativeNumber);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -64,7 +70,7 @@ int main(int argc, char** argv) {
 
   try {
     const repetita::gaingen::ControllerConfig cfg = repetita::gaingen::load_controller_config(config_path);
-    const repetita::gaingen::GeneratedTable table = repetita::gaingen::generate(cfg);
+    const repetita::gaingen::GeneratedTable table = repetita::gaingen::generate(cfg, scales);
     for (const repetita::gaingen::LoopStability& l : table.diag.loop) {
       if (l.inductance_scale == 1.0 && !(l.max_spectral_radius < 1.0)) {
         std::cerr << config_path << ": warning: the sampled loop with the motor inductance modelled (nominal L_a) is unstable: "

@@ -12,6 +12,7 @@
 #include <exception>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace {
 
@@ -27,6 +28,7 @@ int main(int argc, char** argv) {
   std::string scenario_path, out_dir, controller, measurements;
   bool no_plots = false, codec_loopback = false;
   double duration_s = -1.0;
+  std::vector<long long> seeds;
   app.add_option("--scenario", scenario_path, "scenario TOML (gains/sim*.toml)")->required();
   app.add_option("--out", out_dir, "output directory")->required();
   app.add_option("--controller", controller, "controller TOML replacing the scenario's (variants)");
@@ -36,10 +38,20 @@ int main(int argc, char** argv) {
   app.add_option("--duration", duration_s, "with --codec-loopback: seconds to run instead of the scenario's");
   app.add_option("--measurements", measurements,
                  "also write the measurements the controller read (the PIL replay input, tools/pil)");
+  app.add_option("--seeds", seeds,
+                 "disturbance seeds replacing the scenario's: one run per seed with the same table; the first "
+                 "seed's run gives trace.csv and summary.json, all of them DIR/seeds.json")
+      ->delimiter(',')
+      ->check(CLI::NonNegativeNumber);
   CLI11_PARSE(app, argc, argv);
 
   try {
-    const auto sc = repetita::scenario::load_scenario(scenario_path);
+    auto sc = repetita::scenario::load_scenario(scenario_path);
+    if (!seeds.empty() && codec_loopback) {
+      std::fprintf(stderr, "repetita-sil: --seeds: not with --codec-loopback\n");
+      return 2;
+    }
+    if (!seeds.empty()) sc.disturbance_seed = static_cast<std::uint64_t>(seeds.front());
     const auto table = repetita::sil::scenario_table(sc, controller);
     if (duration_s >= 0 && !codec_loopback) {
       std::fprintf(stderr, "repetita-sil: --duration: only with --codec-loopback\n");
@@ -61,6 +73,14 @@ int main(int argc, char** argv) {
     repetita::sil::write_trace_csv(result.trace, out_dir + "/trace.csv");
     repetita::sil::write_summary_json(result.summary, out_dir + "/summary.json");
     if (!measurements.empty()) repetita::sil::write_measurements_csv(result.trace, measurements);
+    if (!seeds.empty()) {
+      std::vector<repetita::sil::Summary> per_seed{result.summary};
+      for (std::size_t i = 1; i < seeds.size(); ++i) {
+        sc.disturbance_seed = static_cast<std::uint64_t>(seeds[i]);
+        per_seed.push_back(repetita::sil::run(sc, table).summary);
+      }
+      repetita::sil::write_summaries_json(per_seed, seeds, out_dir + "/seeds.json");
+    }
     const auto& s = result.summary;
     std::printf("%s: max|e| = [%.3g, %.3g, %.3g] rad, |e(end)| = %.3g rad, max|V| = [%.3g, %.3g, %.3g] V, faults %u\n",
                 s.scenario.c_str(), s.max_abs_error_rad[0], s.max_abs_error_rad[1], s.max_abs_error_rad[2],

@@ -160,7 +160,8 @@ Run run(const scenario::Scenario& sc, const gaingen::GeneratedTable& table) {
   return out;
 }
 
-void write_summary_json(const Summary& s, const std::string& path) {
+namespace {
+nlohmann::json summary_json(const Summary& s) {
   auto arr = [](const Vec3& v) { return nlohmann::json::array({v[0], v[1], v[2]}); };
   nlohmann::json j;
   j["scenario"] = s.scenario;
@@ -180,10 +181,23 @@ void write_summary_json(const Summary& s, const std::string& path) {
   j["rms_dV_v"] = s.rms_dV_v;
   j["faults"] = s.faults;
   j["first_fault_t_s"] = s.first_fault_t_s;
+  return j;
+}
+
+void write_json(const nlohmann::json& j, const std::string& path) {
   std::ofstream f(path);
   if (!f) throw std::runtime_error(path + ": cannot open for writing");
   f << j.dump(2) << "\n";
   if (!f) throw std::runtime_error(path + ": write failed");
+}
+}  // namespace
+
+void write_summary_json(const Summary& s, const std::string& path) { write_json(summary_json(s), path); }
+
+void write_summaries_json(const std::vector<Summary>& s, const std::vector<long long>& seeds, const std::string& path) {
+  nlohmann::json a = nlohmann::json::array();
+  for (std::size_t i = 0; i < s.size(); ++i) a.push_back({{"seed", seeds.at(i)}, {"summary", summary_json(s[i])}});
+  write_json(a, path);
 }
 
 void write_trace_csv(const std::vector<TraceRow>& trace, const std::string& path) {

@@ -73,7 +73,10 @@ struct GeneratedTable {
 // Builds the table. Throws ConfigError on bad input, including (key "trajectory") a
 // V_d beyond +-v_max_v at some t and joint, and (key "lqr.max_periods") a recursion
 // that does not become periodic within max_periods.
-GeneratedTable generate(const ControllerConfig& cfg);
+// `check_inductance_scales`: the true L_a / nominal L_a at which the loop-stability
+// check runs (stability.hpp; 0 = inductance neglected).
+GeneratedTable generate(const ControllerConfig& cfg,
+                        const std::vector<double>& check_inductance_scales = {0.0, 0.5, 1.0, 2.0});
 
 // The float32 step stored for full-resolution step k (no interpolation).
 fw::TableStep to_table_step(const StepDetail& s, double sigma_s);

@@ -67,6 +67,9 @@ Run run(const scenario::Scenario& sc, const gaingen::GeneratedTable& table);
 
 // Output files of a run directory (shared by repetita-sil and the CAN runners).
 void write_summary_json(const Summary& s, const std::string& path);
+// Several runs' summaries (one per disturbance seed), as a JSON array of
+// {"seed": n, "summary": {...as write_summary_json...}}.
+void write_summaries_json(const std::vector<Summary>& s, const std::vector<long long>& seeds, const std::string& path);
 void write_trace_csv(const std::vector<TraceRow>& trace, const std::string& path);
 
 // The measurements the controller read, as the PIL replay reads them (tools/pil):
