@@ -8,7 +8,7 @@
 // Faults: none; loss P (each forwarded frame dropped with probability P, seeded);
 // delay S (every frame forwarded S seconds late, order kept); duplicate N (every N-th
 // forwarded frame per direction sent twice); babble R (a node floods the controller's
-// bus with unknown-id frames 0x7E5, R per second); error R (R error frames per second
+// bus with unknown-id frames 0x7E5, R per second, not forwarded); error R (R error frames per second
 // on the controller's bus). Stops on SIGTERM/SIGINT and writes the statistics as JSON
 // (per direction: received, forwarded, dropped, dropped_id_XXX, delayed, duplicated...).
 //
@@ -112,6 +112,10 @@ int main(int argc, char** argv) {
   app.add_option("--param", param, "loss: probability; delay: seconds; duplicate: every N-th; babble/error: frames/s")
       ->check(CLI::NonNegativeNumber)->capture_default_str();
   app.add_option("--seed", seed, "loss: random seed")->capture_default_str();
+  unsigned flood_after_id = 0;
+  app.add_option("--flood-after-id", flood_after_id,
+                 "babble/error: start the flood when a frame with this id came from the plant's bus "
+                 "(e.g. 0x701, drive 1's boot-up heartbeat); default at once")->check(CLI::Range(0u, 0x7FFu));
   app.add_option("--stats", stats_path, "statistics JSON written on exit")->required();
   CLI11_PARSE(app, argc, argv);
   if (fault == "loss" && param > 1.0) {
@@ -140,6 +144,7 @@ int main(int argc, char** argv) {
   const std::uint64_t flood_period_ns = flood ? static_cast<std::uint64_t>(1e9 / param) : 0;
   const std::uint64_t delay_ns = fault == "delay" ? static_cast<std::uint64_t>(param * 1e9) : 0;
   std::uint64_t next_flood = now_ns();
+  bool flooding = flood && flood_after_id == 0;
   long long flood_sent = 0, flood_failed = 0;
   can_frame flood_frame{};
   if (fault == "babble") {
@@ -151,8 +156,11 @@ int main(int argc, char** argv) {
     flood_frame.len = CAN_ERR_DLC;
     flood_frame.data[1] = CAN_ERR_CRTL_RX_WARNING;
   }
-  // Frames the gateway itself sent on the controller's bus come back to no one: raw
-  // sockets do not receive their own frames by default (CAN_RAW_RECV_OWN_MSGS off).
+  // The flood goes out on the forwarding socket itself, which does not hear its own
+  // frames (CAN_RAW_RECV_OWN_MSGS off): it stays on the controller's bus. Forwarding it
+  // to the plant's bus too was tried: every frame costs ~10 syscalls across the five
+  // processes of the one-CPU User-Mode Linux guest, which then ran ~1 lockstep tick/s
+  // and overflowed both nodes' socket queues -- a limit of the emulator, not a result.
 
   pollfd pfd[2] = {{ctrl, POLLIN, 0}, {plant, POLLIN, 0}};
   while (g_stop == 0) {
@@ -165,7 +173,7 @@ int main(int argc, char** argv) {
       }
       if (!d.pending.empty()) wake = std::min(wake, d.pending.front().first);
     }
-    if (flood) {
+    if (flooding) {
       // Catch up at most a few frames after a stall rather than bursting the backlog.
       for (int burst = 0; next_flood <= t && burst < 4; ++burst) {
         if (::write(ctrl, &flood_frame, sizeof flood_frame) == static_cast<ssize_t>(sizeof flood_frame)) ++flood_sent;
@@ -198,6 +206,10 @@ int main(int argc, char** argv) {
         }
         ++d.n;
         d.add("received");
+        if (flood && !flooding && i == 1 && (f.can_id & CAN_SFF_MASK) == flood_after_id) {
+          flooding = true;
+          next_flood = t;
+        }
         if (fault == "loss" && uniform(rng) < param) {
           d.add("dropped");
           d.add(id_key("dropped", f.can_id));
