@@ -18,7 +18,7 @@
 // After init()/reset(): x_{-1} = x_0, u_{-1} = 0 (paper, after eq. 36), with the
 // table at phase N-1 standing for step -1 (the trajectory is periodic).
 //
-// Variants beyond the paper (TableHeader::estimator, docs/derivation.md §8), chosen
+// Variants beyond the paper (TableHeader::estimator, docs/derivation.md §11), chosen
 // offline in the controller TOML; the paper's law is estimator = kPaper, no current
 // lag, no delay, and gives bit-identical commands to the law above:
 //   kFiltered   d_k = d_{k-1} + beta (d_raw,k - d_{k-1}), d_raw the bracket of (25)

@@ -31,14 +31,14 @@ static_assert(sizeof(TableStep) == 54 * sizeof(float), "TableStep must be unpadd
 
 enum class Interpolation : std::uint32_t { kHold = 0, kLinear = 1 };
 
-// How the disturbance / model-error term u2 is estimated (docs/derivation.md §8).
+// How the disturbance / model-error term u2 is estimated (docs/derivation.md §11).
 enum class Estimator : std::uint32_t {
   kPaper = 0,     // eq. (25) as printed: one-step time-delay estimate from measured qd
   kFiltered = 1,  // (25) through a first-order low-pass with coefficient tde_beta
   kObserver = 2,  // per-joint observer of [e, ed, w] from the position error only
 };
 
-// How the command accounts for the armature current lag L_a/R_a (docs/derivation.md §8).
+// How the command accounts for the armature current lag L_a/R_a (docs/derivation.md §11).
 enum class CurrentLag : std::uint32_t {
   kNone = 0,      // the paper: the current is taken to follow the voltage at once
   kModel = 1,     // current estimated by the nominal circuit model, lag inverted
