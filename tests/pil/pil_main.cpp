@@ -3,7 +3,15 @@
 // (tools/pil: `repetita-pil replay` and `compare`). Runs in QEMU's netduinoplus2.
 //
 //   qemu-system-arm ... -kernel mcu_pil.elf -icount shift=5,align=off,sleep=off
-//       -append "<input.bin> <output.txt> <icount shift>"
+//       -append "<input.bin> <output.txt> <icount shift> [cost-only]"
+//
+// The table is a build parameter: tests/pil/pil.cmake builds one image per table
+// (mcu_pil: paper_95; mcu_pil_<table>: the realistic variants) from this one source,
+// through the generated header repetita/pil/image_table.hpp. "cost-only" accepts an
+// input packed for another table: `repetita-pil pack` stamps its own table's CRC
+// (paper_95), and an image measuring another table's cost replays a recording of that
+// table's SIL run. Its output then carries its own table's CRC, so `compare` against a
+// paper_95 host replay fails on the header.
 //
 // Files through semihosting (host file system, no flash cost). Each tick() is bracketed
 // by SysTick reads; the counts go on its output line and the calibration into the
@@ -17,7 +25,7 @@
 #include "repetita/mcu/semihosting.hpp"
 #include "repetita/mcu/writer.hpp"
 #include "repetita/pil/format.hpp"
-#include "repetita/tables/paper_95.hpp"
+#include "repetita/pil/image_table.hpp"  // generated: image_table() -> this image's table
 
 namespace {
 
@@ -53,9 +61,11 @@ fw::Controller g_controller;
 int main() {
   static char cmdline[512];
   if (!sh::get_cmdline(cmdline, sizeof cmdline)) return fail("command line too long");
-  char* argv[4] = {};
-  const int argc = split(cmdline, argv, 4);
-  if (argc < 3) return fail("usage: -append \"<input.bin> <output.txt> [icount shift]\"");
+  char* argv[5] = {};
+  const int argc = split(cmdline, argv, 5);
+  if (argc < 3) return fail("usage: -append \"<input.bin> <output.txt> [icount shift] [cost-only]\"");
+  const bool cost_only = argc > 4 && std::strcmp(argv[4], "cost-only") == 0;
+  if (argc > 4 && !cost_only) return fail("expected 'cost-only' as the 4th word, got ", argv[4]);
 
   const int in = sh::open(argv[1], sh::Mode::kReadBinary);
   if (in < 0) return fail("cannot open input ", argv[1]);
@@ -64,9 +74,10 @@ int main() {
       h.version != pil::kInputVersion || h.record_bytes != sizeof(pil::Record))
     return fail("expected a repetita-pil input (magic RPIN, version 1, 40-byte records): ", argv[1]);
 
-  const fw::GainTable& table = repetita::tables::paper_95;
+  const fw::GainTable& table = repetita::pil::image_table();
   if (g_controller.init(table, pil::settings_from(h)) != fw::TableError::kOk) return fail("table rejected by init()");
-  if (h.table_crc32 != table.header->data_crc32) return fail("input was recorded for another table (CRC differs)");
+  if (!cost_only && h.table_crc32 != table.header->data_crc32)
+    return fail("input was recorded for another table (CRC differs; 'cost-only' to replay it anyway)");
 
   const int out_handle = sh::open(argv[2], sh::Mode::kWrite);
   if (out_handle < 0) return fail("cannot open output ", argv[2]);
@@ -77,7 +88,9 @@ int main() {
   {
     mcu::Writer out(out_handle);
     out.str("# repetita-pil side=target table=").str(table.name).str(" table_crc32=").hex32(table.header->data_crc32);
-    out.str(" n=").u32(h.n_records).str(" flags=").u32(h.flags).nl();
+    out.str(" n=").u32(h.n_records).str(" flags=").u32(h.flags);
+    if (cost_only) out.str(" mode=cost-only input_table_crc32=").hex32(h.table_crc32);
+    out.nl();
     out.str("# calib_empty_counts=").u32(cal.empty_counts).str(" calib_loop_insns=").u32(cal.loop_insns);
     out.str(" calib_loop_counts=").u32(cal.loop_counts).str(" icount_shift=").str(argc > 3 ? argv[3] : "?").nl();
 
@@ -111,6 +124,7 @@ int main() {
 
   const mcu::StackUsage stack = mcu::stack_usage();
   mcu::Writer log;
+  log.str("pil: table ").str(table.name).str(" crc ").hex32(table.header->data_crc32).nl();
   log.str("pil: ").u32(h.n_records).str(" ticks replayed, ").u32(faulted_ticks).str(" with faults; SysTick counts per tick min ");
   log.u32(min_counts).str(" max ").u32(max_counts).str(" (calibration ").u32(cal.loop_counts).str(" counts / ");
   log.u32(cal.loop_insns).str(" instructions)").nl();
