@@ -303,3 +303,36 @@ TEST_CASE("babble: drives boot and the loop runs under a flood of unknown-id fra
   CHECK(board.counters().bad_unknown_id == static_cast<std::uint64_t>(babbled));
   CHECK(sim.ticks() == ticks - 1);
 }
+
+// Real time: the plant advances by the measured wall interval between SYNCs. After a
+// controller restart that interval is seconds long (seen in tools/faults/run's
+// rt-ctrl-restart: 0.29 s of plant time in one step with the last voltages held) and
+// one integration step over it diverged to NaN, so no feedback could be encoded and
+// the restarted controller latched feedback_missing. The plant must stay finite and
+// the drives keep answering.
+TEST_CASE("real time: a long gap between SYNCs (controller restart) keeps the plant finite and the feedback coming") {
+  auto& fx = fixture();
+  std::vector<hal::CanFrame> out;
+  rs::Options opt;
+  opt.realtime = true;
+  opt.watchdog_s = 5.0;  // the drives hold the last command through the gap
+  rs::RobotSim sim(fx.sc, fx.table, opt, [&](const hal::CanFrame& f) {
+    out.push_back(f);
+    return hal::Status::kOk;
+  });
+  sim.start(0);
+  sim.on_frame(frame_of(can::NmtCommand{can::NmtCommandSpecifier::kStart, 0}), 0);
+  sim.on_frame(frame_of(can::Sync{114}), 1'000'000);
+  const double held_v[3] = {-15.6, 23.0, 12.8};  // the held voltages of that run
+  for (std::uint8_t n = 1; n <= 3; ++n) sim.on_frame(command(n, held_v[n - 1], 114), 1'100'000);
+  out.clear();
+  // the new controller's first SYNC (counter 1 again) 1.5 s later
+  sim.on_frame(frame_of(can::Sync{1}), 1'501'000'000);
+  CHECK(sim.counters().feedback_encode_failed == 0u);
+  CHECK(count_id(out, can::feedback_id(1)) == 1);
+  CHECK(count_id(out, can::feedback_id(2)) == 1);
+  CHECK(count_id(out, can::feedback_id(3)) == 1);
+  const auto run = sim.finish();
+  REQUIRE(!run.trace.empty());
+  CHECK(run.trace.back().q_rad.allFinite());
+}

@@ -166,10 +166,21 @@ struct RobotSim::Impl {
       const double before = commands_done_ns > last_sync_ns
                                 ? std::min(dt, static_cast<double>(commands_done_ns - last_sync_ns) * 1e-9 / opt.time_scale)
                                 : 0.0;
-      if (before > 0.0) plant->step(V_before, xi, before);
-      if (dt - before > 0.0) plant->step(V_v, xi, dt - before);
+      if (before > 0.0) integrate(V_before, xi, before);
+      if (dt - before > 0.0) integrate(V_v, xi, dt - before);
     }
     record_pending();
+  }
+
+  // Real time: the measured interval can be long (a stalled or restarted controller:
+  // seconds) and one plant step over it diverged to NaN; the plant is stepped at most
+  // sigma at a time, the period it is built for.
+  void integrate(const Vec3& V, const Vec3& xi, double span_s) {
+    while (span_s > 0.0) {
+      const double h = std::min(span_s, sigma_s);
+      plant->step(V, xi, h);
+      span_s -= h;
+    }
   }
 
   void record_pending() {
