@@ -1,6 +1,6 @@
 # tests for firmware: the controller core, its loop glue, and the no-heap proofs.
 
-add_executable(test_firmware test_controller.cpp test_loop.cpp)
+add_executable(test_firmware test_controller.cpp test_loop.cpp test_variants.cpp)
 target_link_libraries(test_firmware PRIVATE repetita_firmware repetita_firmware_testing
   repetita_catch_main)
 # Same Eigen malloc policy as the core itself (the core's definitions are PRIVATE).

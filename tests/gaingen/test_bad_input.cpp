@@ -93,6 +93,24 @@ std::vector<Case> cases() {
       {"robot_missing", replace(b, "paper-arm.toml", "no-such-arm.toml"), "nominal.robot", "an existing robot file"},
       {"scale_negative", replace(b, "scale = 0.95", "scale = -0.95"), "nominal.scale", "> 0"},
       {"syntax", replace(b, "stride = 4", "stride = = 4"), "", ""},
+      {"estimator_unknown_tde", b + "[estimator]\ntde = \"kalman\"\ncurrent_lag = \"none\"\nactuation_delay_steps = 0\n",
+       "estimator.tde", "one of"},
+      {"estimator_observer_no_bandwidth", b + "[estimator]\ntde = \"observer\"\ncurrent_lag = \"none\"\nactuation_delay_steps = 0\n",
+       "estimator.observer_bandwidth_hz", "missing key"},
+      {"estimator_observer_above_nyquist",
+       b + "[estimator]\ntde = \"observer\"\nobserver_bandwidth_hz = 60.0\ncurrent_lag = \"none\"\nactuation_delay_steps = 0\n",
+       "estimator.observer_bandwidth_hz", "(0, 50) Hz"},
+      {"estimator_bandwidth_for_other_variant",
+       b + "[estimator]\ntde = \"paper\"\ntde_bandwidth_hz = 20.0\ncurrent_lag = \"none\"\nactuation_delay_steps = 0\n",
+       "estimator.tde_bandwidth_hz", "no value unless tde = \"filtered\""},
+      {"estimator_delay_2", b + "[estimator]\ntde = \"paper\"\ncurrent_lag = \"none\"\nactuation_delay_steps = 2\n",
+       "estimator.actuation_delay_steps", "0 or 1"},
+      {"estimator_lag_missing", b + "[estimator]\ntde = \"paper\"\nactuation_delay_steps = 0\n", "estimator.current_lag",
+       "missing key"},
+      {"estimator_lag_without_inductance",
+       replace(b, "paper-arm.toml", "../../tests/gaingen/data/no-inductance-arm.toml") +
+           "[estimator]\ntde = \"paper\"\ncurrent_lag = \"model\"\nactuation_delay_steps = 0\n",
+       "estimator.current_lag", "L_a > 0"},
   };
 }
 

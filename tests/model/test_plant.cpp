@@ -198,3 +198,64 @@ TEST_CASE("encoder quantiser rounds to the nearest count", "[plant][measurement]
   mo.counts_per_rev = {0, 0, 0};
   CHECK_THROWS_AS(MeasurementModel(mo), std::invalid_argument);
 }
+
+TEST_CASE("a one-period-late drive applies the previous command (0 V first)", "[plant]") {
+  const RobotParams p = test::paper_robot();
+  PlantOptions late;
+  late.inductance = true;
+  late.actuation_delay_steps = 1;
+  PlantOptions prompt = late;
+  prompt.actuation_delay_steps = 0;
+  const Vec3 q0(0.3, -0.2, 1.0), qd0(0.1, 0.0, -0.2), xi(0.5, -1.0, 2.0);
+  Plant a(p, late, q0, qd0), b(p, prompt, q0, qd0);
+  const Vec3 V[] = {Vec3(10, -5, 3), Vec3(-2, 8, 1), Vec3(4, 4, -9)};
+  a.step(V[0], xi, 1e-3);
+  b.step(Vec3::Zero(), xi, 1e-3);
+  for (int k = 1; k < 3; ++k) {
+    a.step(V[k], xi, 1e-3);
+    b.step(V[k - 1], xi, 1e-3);
+  }
+  CHECK(a.state().q_rad == b.state().q_rad);  // bit-identical: the same inputs in the same order
+  CHECK(a.state().qd_radps == b.state().qd_radps);
+  CHECK(a.state().i_a == b.state().i_a);
+  PlantOptions bad = late;
+  bad.actuation_delay_steps = 2;
+  CHECK_THROWS_AS(Plant(p, bad, q0, qd0), std::invalid_argument);
+}
+
+TEST_CASE("inductance_scale multiplies the true L_a", "[plant]") {
+  RobotParams p = test::paper_robot();
+  PlantOptions scaled;
+  scaled.inductance = true;
+  scaled.inductance_scale = 2.0;
+  RobotParams doubled = p;
+  for (auto& m : doubled.motors) m.L_a *= 2.0;
+  PlantOptions plain;
+  plain.inductance = true;
+  const Vec3 q0(0.3, -0.2, 1.0), qd0(0.1, 0.0, -0.2);
+  Plant a(p, scaled, q0, qd0), b(doubled, plain, q0, qd0), c(p, plain, q0, qd0);
+  for (int k = 0; k < 5; ++k) {
+    a.step(Vec3(10, -5, 3), Vec3::Zero(), 1e-3);
+    b.step(Vec3(10, -5, 3), Vec3::Zero(), 1e-3);
+    c.step(Vec3(10, -5, 3), Vec3::Zero(), 1e-3);
+  }
+  CHECK((a.state().i_a - b.state().i_a).norm() <= 1e-12 * b.state().i_a.norm());
+  CHECK((a.state().i_a - c.state().i_a).norm() > 1e-3);  // and it does matter
+  PlantOptions bad = scaled;
+  bad.inductance_scale = 0.0;
+  CHECK_THROWS_AS(Plant(p, bad, q0, qd0), std::invalid_argument);
+}
+
+TEST_CASE("the measurement reports the armature current when asked", "[plant]") {
+  const RobotParams p = test::paper_robot();
+  PlantOptions o;
+  o.inductance = true;
+  Plant plant(p, o, Vec3(0.3, -0.2, 1.0), Vec3::Zero());
+  plant.step(Vec3(10, -5, 3), Vec3::Zero(), 1e-3);
+  sim::MeasurementOptions with;
+  with.current = true;
+  sim::MeasurementModel m_with(with), m_without{sim::MeasurementOptions{}};
+  CHECK(m_with.measure(plant).i_a == plant.current_a());
+  CHECK(plant.current_a().norm() > 0.1);
+  CHECK(m_without.measure(plant).i_a.isZero(0.0));
+}
