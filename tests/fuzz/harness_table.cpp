@@ -6,8 +6,9 @@
 //
 // Input: 1 flag byte (bit 0: replace data_crc32 with the data's true CRC so the fuzzer
 // gets past the CRC to the data checks and the ticks; bit 1: TDC on; bit 2: check
-// deadlines), the 40-byte TableHeader, n_stored TableSteps (zero-padded when the input
-// is short), then ticks of 1 op byte + 3 q + 3 qd + 1 period float32.
+// deadlines), the 140-byte TableHeader (format 2: with the estimator block), n_stored
+// TableSteps (zero-padded when the input is short), then ticks of 1 op byte (bit 3: the
+// sample carries a current) + 3 q + 3 qd + 1 period + 3 i_a float32.
 #include "harness.hpp"
 
 #include "repetita/firmware/controller.hpp"
@@ -45,6 +46,25 @@ bool all_finite(const float* p, std::size_t n) {
   return true;
 }
 
+bool finite_all(const EstimatorParams& e) {
+  return std::isfinite(e.tde_beta) && all_finite(&e.observer_gain[0][0], 9) && all_finite(e.lag_decay, 3) &&
+         all_finite(e.lag_gain, 3) && all_finite(e.R_a_ohm, 3) && all_finite(e.K_b_over_r, 3);
+}
+
+// The estimator block's contract (table.hpp, EstimatorParams), written again.
+bool estimator_ok(const EstimatorParams& e) {
+  if (e.estimator > 2u || e.current_lag > 2u || e.actuation_delay_steps > 1u || !finite_all(e)) return false;
+  if (e.estimator == 1u && !(e.tde_beta > 0.f && e.tde_beta <= 1.f)) return false;
+  if (e.current_lag != 0u) {
+    for (int j = 0; j < kJoints; ++j) {
+      if (!(e.lag_decay[j] >= 0.f && e.lag_decay[j] < 1.f) || !(e.lag_gain[j] >= 0.f) || !(e.R_a_ohm[j] > 0.f) ||
+          !(e.K_b_over_r[j] >= 0.f))
+        return false;
+    }
+  }
+  return true;
+}
+
 // The header/data checks, written again from table.hpp's contract.
 bool should_accept(const TableHeader& h, const std::vector<TableStep>& steps) {
   if (h.magic != kTableMagic || h.format_version != kTableFormatVersion) return false;
@@ -53,6 +73,7 @@ bool should_accept(const TableHeader& h, const std::vector<TableStep>& steps) {
   if (h.interpolation > 1u) return false;
   if (!std::isfinite(h.sigma_s) || !(h.sigma_s > 0.f)) return false;
   if (!std::isfinite(h.v_max_v) || !(h.v_max_v > 0.f)) return false;
+  if (!estimator_ok(h.estimator)) return false;
   if (crc32(steps.data(), sizeof(TableStep) * h.n_stored) != h.data_crc32) return false;
   for (std::uint32_t i = 0; i < h.n_stored; ++i) {
     if (!all_finite(reinterpret_cast<const float*>(&steps[i]), sizeof(TableStep) / sizeof(float))) return false;
@@ -108,6 +129,8 @@ int fuzz_gain_table(const std::uint8_t* data, std::size_t size) {
     in.take(m.q_rad, sizeof m.q_rad);
     in.take(m.qd_radps, sizeof m.qd_radps);
     in.take(&period_s, sizeof period_s);
+    in.take(m.i_a, sizeof m.i_a);
+    m.has_current = (op & 0x08u) != 0u;
     t_ns += (op & 0x80u) != 0u ? 0u : 1'000'000u;  // a repeated timestamp now and then
     m.timestamp_ns = t_ns;
     Command cmd{};

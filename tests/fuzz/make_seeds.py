@@ -73,16 +73,29 @@ for _ in range(2):
         for i in range(9):
             vals.append((scale_diag if i % 4 == 0 else off) + noise * rng.uniform(-1, 1))
     steps += struct.pack("<54f", *vals)
-header = struct.pack("<6I2f2I", 0x51544452, 1, 4, 2, 2, 1, 1e-3, 40.0, 0, zlib.crc32(steps))
+def header(estimator=b""):
+    """Table format 2: the 40-byte v1 fields, then the estimator block (zeros: the paper's law)."""
+    est = estimator or struct.pack("<3If9f12f", 0, 0, 0, 0.0, *([0.0] * 9), *([0.0] * 12))
+    return struct.pack("<6I2f2I", 0x51544452, 2, 4, 2, 2, 1, 1e-3, 40.0, 0, zlib.crc32(steps)) + est
+
+
+# observer + modelled current lag + late drive (gains/real-95-delay.toml-like constants)
+OBSERVER = struct.pack("<3If9f12f", 2, 1, 1, 1.0, *([0.25, 40.0, 2.0] * 3),
+                       *([0.2865] * 3), *([1.33] * 3), *([1.2] * 3), *([24.7] * 3))
+# filtered TDE + measured current
+FILTERED = struct.pack("<3If9f12f", 1, 2, 0, 0.3, *([0.0] * 9),
+                       *([0.2865] * 3), *([1.33] * 3), *([1.2] * 3), *([24.7] * 3))
 ticks = b""
 for k in range(8):
-    ticks += struct.pack("<B7f", 0, 1.0, 1.1, 0.9, 0.0, 0.1, -0.1, 1e-3)
-put("gain_table", "valid-4-steps-stride-2", b"\x06" + header + steps + ticks)
-put("gain_table", "bad-crc", b"\x02" + header[:-4] + b"\0\0\0\0" + steps + ticks[:29])
+    ticks += struct.pack("<B10f", 0x08, 1.0, 1.1, 0.9, 0.0, 0.1, -0.1, 1e-3, 2.0, -1.0, 0.5)
+put("gain_table", "valid-4-steps-stride-2", b"\x06" + header() + steps + ticks)
+put("gain_table", "bad-crc", b"\x02" + header()[:36] + b"\0\0\0\0" + header()[40:] + steps + ticks[:41])
+put("gain_table", "observer-lag-delay", b"\x06" + header(OBSERVER) + steps + ticks)
+put("gain_table", "filtered-measured-current", b"\x06" + header(FILTERED) + steps + ticks)
 
 for target, files in (
     ("robot", [GAINS / "robot" / "paper-arm.toml"]),
-    ("controller", sorted(GAINS.glob("paper-*.toml"))),
+    ("controller", sorted(GAINS.glob("paper-*.toml")) + sorted(GAINS.glob("real-[0-9]*.toml"))),
     ("scenario", sorted(GAINS.glob("sim*.toml")) + sorted(GAINS.glob("real-sim*.toml"))),
 ):
     d = CORPUS / target
