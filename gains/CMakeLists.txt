@@ -3,3 +3,12 @@
 # (Simulation 4) nominal models.
 repetita_add_gain_table(NAME paper_95 CONFIG ${CMAKE_CURRENT_SOURCE_DIR}/paper-95.toml)
 repetita_add_gain_table(NAME paper_70 CONFIG ${CMAKE_CURRENT_SOURCE_DIR}/paper-70.toml)
+# The realistic plant's controllers (issue 8, docs/realistic.md): the default variant
+# (observer + current-lag inversion) and its twin for drives that apply commands at the
+# next SYNC, for both nominal models; compiled into repetita-ctrl. The measured-current
+# variants (real-*-current.toml) need a current signal the CAN protocol does not carry:
+# SIL only, generated in memory.
+foreach(_table real-95 real-95-delay real-70 real-70-delay)
+  string(REPLACE "-" "_" _symbol ${_table})
+  repetita_add_gain_table(NAME ${_symbol} CONFIG ${CMAKE_CURRENT_SOURCE_DIR}/${_table}.toml)
+endforeach()

@@ -22,6 +22,10 @@
 #include "repetita/sil/sil.hpp"
 #include "repetita/tables/paper_70.hpp"
 #include "repetita/tables/paper_95.hpp"
+#include "repetita/tables/real_70.hpp"
+#include "repetita/tables/real_70_delay.hpp"
+#include "repetita/tables/real_95.hpp"
+#include "repetita/tables/real_95_delay.hpp"
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -52,7 +56,9 @@ volatile std::sig_atomic_t g_signal = 0;
 void on_signal(int s) { g_signal = s; }
 
 const fw::GainTable* find_table(const std::string& name) {
-  for (const fw::GainTable* t : {&repetita::tables::paper_95, &repetita::tables::paper_70}) {
+  namespace tb = repetita::tables;
+  for (const fw::GainTable* t :
+       {&tb::paper_95, &tb::paper_70, &tb::real_95, &tb::real_95_delay, &tb::real_70, &tb::real_70_delay}) {
     if (name == t->name) return t;
   }
   return nullptr;
@@ -157,7 +163,7 @@ int main(int argc, char** argv) {
   fw::Settings settings;
   settings.deadline_tolerance_s = 0.0005f;
   app.add_option("--iface", iface, "CAN interface")->capture_default_str();
-  app.add_option("--table", table_name, "compiled-in gain table: paper-95 | paper-70")->required();
+  app.add_option("--table", table_name, "compiled-in gain table: paper-95 | paper-70 | real-95 | real-95-delay | real-70 | real-70-delay")->required();
   app.add_option("--mode", mode, "lockstep | realtime")->check(CLI::IsMember({"lockstep", "realtime"}))->capture_default_str();
   app.add_option("--duration", duration_s, "seconds of control (default: one period of the table)");
   app.add_flag("--no-tdc", no_tdc, "time-delay term off (Simulation 3)");
@@ -175,7 +181,7 @@ int main(int argc, char** argv) {
 
   const fw::GainTable* table = find_table(table_name);
   if (table == nullptr) {
-    std::fprintf(stderr, "repetita-ctrl: --table: expected paper-95 or paper-70, got '%s'\n", table_name.c_str());
+    std::fprintf(stderr, "repetita-ctrl: --table: expected paper-95, paper-70, real-95, real-95-delay, real-70 or real-70-delay, got '%s'\n", table_name.c_str());
     return 2;
   }
   const bool realtime = mode == "realtime";
