@@ -18,10 +18,9 @@ GeneratedTable shipped(const char* name) {
 }
 
 double rho_at(const GeneratedTable& t, double scale) {
-  for (const LoopStability& l : t.diag.loop)
-    if (l.inductance_scale == scale) return l.max_spectral_radius;
-  FAIL("no check at " << scale);
-  return 0.0;
+  const LoopStability* l = find_loop_check(t.diag, scale);
+  REQUIRE(l != nullptr);
+  return l->max_spectral_radius;
 }
 
 }  // namespace

@@ -38,10 +38,9 @@ void check_tracking(const std::string& scenario, double bound_rad, bool no_satur
 }
 
 double loop_rho(const repetita::gaingen::GeneratedTable& t, double scale) {
-  for (const auto& l : t.diag.loop)
-    if (l.inductance_scale == scale) return l.max_spectral_radius;
-  FAIL("no loop check at inductance scale " << scale);
-  return 0.0;
+  const repetita::gaingen::LoopStability* l = repetita::gaingen::find_loop_check(t.diag, scale);
+  REQUIRE(l != nullptr);
+  return l->max_spectral_radius;
 }
 
 }  // namespace

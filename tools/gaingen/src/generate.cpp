@@ -98,6 +98,12 @@ fw::EstimatorParams estimator_params(const ControllerConfig& cfg, const std::vec
 
 }  // namespace
 
+const LoopStability* find_loop_check(const Diagnostics& d, double inductance_scale) {
+  for (const LoopStability& l : d.loop)
+    if (l.inductance_scale == inductance_scale) return &l;
+  return nullptr;
+}
+
 fw::TableStep to_table_step(const StepDetail& s, double sigma_s) {
   fw::TableStep t{};
   put<3, 1>(t.q_d_rad, s.q_d);

@@ -71,12 +71,10 @@ int main(int argc, char** argv) {
   try {
     const repetita::gaingen::ControllerConfig cfg = repetita::gaingen::load_controller_config(config_path);
     const repetita::gaingen::GeneratedTable table = repetita::gaingen::generate(cfg, scales);
-    for (const repetita::gaingen::LoopStability& l : table.diag.loop) {
-      if (l.inductance_scale == 1.0 && !(l.max_spectral_radius < 1.0)) {
-        std::cerr << config_path << ": warning: the sampled loop with the motor inductance modelled (nominal L_a) is unstable: "
-                  << "max spectral radius " << l.max_spectral_radius << " at t = " << l.worst_t_s
-                  << " s (see --report loop_stability; docs/realistic.md)\n";
-      }
+    if (const auto* l = repetita::gaingen::find_loop_check(table.diag, 1.0); l && !(l->max_spectral_radius < 1.0)) {
+      std::cerr << config_path << ": warning: the sampled loop with the motor inductance modelled (nominal L_a) is unstable: "
+                << "max spectral radius " << l->max_spectral_radius << " at t = " << l->worst_t_s
+                << " s (see --report loop_stability; docs/realistic.md)\n";
     }
     if (symbol.empty()) symbol = repetita::gaingen::symbol_from_name(cfg.name);
     const std::string config_name = std::filesystem::path(config_path).filename().string();

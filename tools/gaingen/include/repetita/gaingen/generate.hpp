@@ -78,6 +78,9 @@ struct GeneratedTable {
 GeneratedTable generate(const ControllerConfig& cfg,
                         const std::vector<double>& check_inductance_scales = {0.0, 0.5, 1.0, 2.0});
 
+// The loop check at one true-inductance scale, or nullptr when it did not run there.
+const LoopStability* find_loop_check(const Diagnostics& d, double inductance_scale);
+
 // The float32 step stored for full-resolution step k (no interpolation).
 fw::TableStep to_table_step(const StepDetail& s, double sigma_s);
 
