@@ -191,7 +191,7 @@ TEST_CASE("fw tick: matches an independent double reference (stride 1, 2, 5; ran
       std::uniform_real_distribution<float> du(-1.f, 1.f);
       int saturated = 0;
       for (int k = 0; k < 50; ++k) {  // 2.5 periods: wraps twice
-        const std::uint32_t p = k % 20;
+        const auto p = static_cast<std::uint32_t>(k % 20);
         const TableStep& st = t.steps[p / stride];
         Measurement m{};
         for (int j = 0; j < J; ++j) {

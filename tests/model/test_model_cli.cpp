@@ -66,15 +66,17 @@ TEST_CASE("model_terms JSON has every key and round-trips the doubles exactly", 
   const model::Mat3 D = model::D(p, q), C = model::C(p, q, qd), M = model::M(p, q), N = model::N(p, q, qd);
   const Vec3 Cqd = C * qd, g = model::g(p, q), W = model::W(p, q);
   for (int r = 0; r < 3; ++r) {
+    const auto ur = static_cast<std::size_t>(r);  // JSON index is unsigned, Eigen's signed
     for (int c = 0; c < 3; ++c) {
-      CHECK(parsed["D"][r][c].get<double>() == D(r, c));
-      CHECK(parsed["C"][r][c].get<double>() == C(r, c));
-      CHECK(parsed["M"][r][c].get<double>() == M(r, c));
-      CHECK(parsed["N"][r][c].get<double>() == N(r, c));
+      const auto uc = static_cast<std::size_t>(c);
+      CHECK(parsed["D"][ur][uc].get<double>() == D(r, c));
+      CHECK(parsed["C"][ur][uc].get<double>() == C(r, c));
+      CHECK(parsed["M"][ur][uc].get<double>() == M(r, c));
+      CHECK(parsed["N"][ur][uc].get<double>() == N(r, c));
     }
-    CHECK(parsed["Cqd"][r].get<double>() == Cqd(r));
-    CHECK(parsed["g"][r].get<double>() == g(r));
-    CHECK(parsed["W"][r].get<double>() == W(r));
+    CHECK(parsed["Cqd"][ur].get<double>() == Cqd(r));
+    CHECK(parsed["g"][ur].get<double>() == g(r));
+    CHECK(parsed["W"][ur].get<double>() == W(r));
   }
   CHECK(parsed.size() == 7);
 }

@@ -66,12 +66,16 @@ struct RobotSim::Impl {
     plant = std::make_unique<sim::Plant>(truth, sc.plant, q0, qd0);
   }
 
+  // Joints are int (they index Eigen vectors, whose index is signed); the drives array
+  // takes size_t.
+  Drive& drive(int j) { return drives[static_cast<std::size_t>(j)]; }
+
   void emit(const hal::CanFrame& f) {
     if (send(f) != hal::Status::kOk) ++c.send_failed;
   }
   void heartbeat(int j) {
     hal::CanFrame f{};
-    if (can::encode(can::drive_node(static_cast<std::uint8_t>(j)), can::Heartbeat{drives[j].state}, f)) emit(f);
+    if (can::encode(can::drive_node(static_cast<std::uint8_t>(j)), can::Heartbeat{drive(j).state}, f)) emit(f);
   }
   void log(std::uint64_t now_ns, const std::string& what) {
     char head[64];
@@ -123,8 +127,8 @@ struct RobotSim::Impl {
     commands_done_ns = 0;
     const bool inject = opt.inject_every > 0 && k % opt.inject_every == 0;
     for (int j = 0; j < 3; ++j) {
-      drives[j].got_command = false;
-      if (drives[j].state != can::NmtState::kOperational) continue;
+      drive(j).got_command = false;
+      if (drive(j).state != can::NmtState::kOperational) continue;
       const std::uint8_t node = can::drive_node(static_cast<std::uint8_t>(j));
       can::DriveFeedback fb{m.q_rad[j], m.qd_radps[j], 0, counter};
       hal::CanFrame f{};
@@ -192,7 +196,7 @@ struct RobotSim::Impl {
 
   void on_command(std::uint8_t node, const can::VoltageCommand& cmd, std::uint64_t now_ns) {
     const int j = can::joint_of_node(node);
-    Drive& d = drives[j];
+    Drive& d = drive(j);
     if (d.state != can::NmtState::kOperational) {
       ++c.commands_not_operational;
       return;
@@ -217,7 +221,7 @@ struct RobotSim::Impl {
     bool all_stopped = true;
     for (int j = 0; j < 3; ++j) {
       const std::uint8_t node = can::drive_node(static_cast<std::uint8_t>(j));
-      Drive& d = drives[j];
+      Drive& d = drive(j);
       if (n.node == 0 || n.node == node) {
         switch (n.command) {
           case can::NmtCommandSpecifier::kStart:
@@ -293,7 +297,7 @@ struct RobotSim::Impl {
   void poll(std::uint64_t now_ns) {
     const std::uint64_t wd_ns = seconds_to_ns(opt.watchdog_s);
     for (int j = 0; j < 3; ++j) {
-      Drive& d = drives[j];
+      Drive& d = drive(j);
       if (d.state != can::NmtState::kOperational || now_ns - d.last_valid_ns < wd_ns) continue;
       // Watchdog: 0 V at once, EMCY 0x8250 once, pre-operational (CiA 301 0x1029).
       const double late_s = static_cast<double>(now_ns - d.last_valid_ns) * 1e-9;
@@ -424,9 +428,9 @@ RobotSim::~RobotSim() = default;
 
 void RobotSim::start(std::uint64_t now_ns) {
   for (int j = 0; j < 3; ++j) {
-    p_->drives[j].state = can::NmtState::kBootUp;
+    p_->drive(j).state = can::NmtState::kBootUp;
     p_->heartbeat(j);
-    p_->drives[j].state = can::NmtState::kPreOperational;
+    p_->drive(j).state = can::NmtState::kPreOperational;
   }
   p_->next_heartbeat_ns = now_ns;
   p_->log(now_ns, "drives 1..3 booted (pre-operational)");
