@@ -7,6 +7,7 @@
 #include <Eigen/Eigenvalues>
 #include <unsupported/Eigen/MatrixFunctions>
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace repetita::gaingen {
@@ -108,12 +109,17 @@ std::vector<LoopStability> check_loop_stability(const GeneratedTable& table, con
   if (ctl.init(view, settings) != fw::TableError::kOk) throw std::runtime_error(table.name + ": stability check: table rejected");
   const std::uint32_t n = table.header.n_steps;
   const int dim = lay.size();
+  // The loop changes slowly along the trajectory: check at most kCheckPoints stored steps,
+  // evenly spread over the period (every 200 ms of the paper's 20 s period). Each point
+  // costs ~40 ticks and an eigenvalue problem; this keeps a table at ~0.1 s (Release).
+  constexpr std::uint32_t kCheckPoints = 100u;
+  const std::uint32_t every = table.header.stride * std::max(1u, table.header.n_stored / kCheckPoints);
 
   std::vector<LoopStability> out;
   for (double scale : inductance_scales) {
     LoopStability r;
     r.inductance_scale = scale;
-    for (std::uint32_t k = 0; k < n; k += table.header.stride) {
+    for (std::uint32_t k = 0; k < n; k += every) {
       const DiscretePlant plant = discretise(table.full[k], cfg.nominal, scale, cfg.sigma_s);
       fw::TableStep now, before;
       fw::table_values_at(view, k, now);

@@ -26,7 +26,7 @@ struct StepDetail {
 };
 
 // The frozen-time check of the complete sampled loop at one true inductance
-// (stability.hpp): max over the stored steps k of rho(Phi_k), Phi_k the one-period map
+// (stability.hpp): max over up to 100 stored steps k spread over the period of rho(Phi_k), Phi_k the one-period map
 // of plant (L_a modelled) + controller + estimator + delay.
 struct LoopStability {
   double inductance_scale = 0.0;  // true L_a / nominal L_a; 0 = inductance neglected
