@@ -15,6 +15,10 @@ CASE
   faults    kill repetita-sim mid-run: the controller latches feedback_missing and
             sends 0 V within 3 ticks; kill repetita-ctrl mid-run: every drive is at 0 V
             (EMCY 0x8250, heartbeat pre-operational) within its watchdog time.
+  realistic the realistic plant's default over vcan0 (issue 8 item 6): gains/real-sim2-delay.toml,
+            motor encoder, L_a modelled, drives that apply each command at the next SYNC,
+            controller real-95-delay: in lockstep = the SIL codec-loopback run as for
+            lockstep, and within the issue's bound for that case (4e-4 rad), unsaturated.
   realtime  a 10 s real-time run completes without a latched fault (tolerances loosened
             for User-Mode Linux, which is not a real-time kernel); tracking error and
             timing are printed, not asserted.
@@ -37,6 +41,7 @@ import canmatrix.formats  # noqa: E402  python3-canmatrix: decodes with the DBC
 ROOT = Path(__file__).resolve().parents[2]
 DBC = ROOT / "docs" / "repetita.dbc"
 SCENARIO = ROOT / "gains" / "sim2.toml"
+REALISTIC = ROOT / "gains" / "real-sim2-delay.toml"
 ERRORS = []
 
 
@@ -52,7 +57,7 @@ def run(cmd, **kw):
 
 
 def hil(a, out, *extra):
-    cmd = [ROOT / "tools" / "hil", "--scenario", SCENARIO, "--out", out, "--build", a.build, "--no-plots",
+    cmd = [ROOT / "tools" / "hil", "--scenario", a.scenario, "--out", out, "--build", a.build, "--no-plots",
            "--timeout", "400", *extra]
     if a.native_only:
         cmd.append("--native-only")
@@ -64,7 +69,7 @@ def hil(a, out, *extra):
 
 
 def sil_codec(a, out, duration):
-    r = run([Path(a.build) / "bin" / "repetita-sil", "--codec-loopback", "--scenario", SCENARIO,
+    r = run([Path(a.build) / "bin" / "repetita-sil", "--codec-loopback", "--scenario", a.scenario,
              "--duration", duration, "--out", out, "--no-plots"])
     if r.returncode != 0:
         sys.exit("repetita-sil --codec-loopback failed")
@@ -174,6 +179,22 @@ def case_lockstep(a, work, inject=False):
             check(n > 0, f"{what} counted and ignored: {n}")
 
 
+def case_realistic(a, work):
+    a.scenario = REALISTIC
+    out = work / "hil"
+    rc = hil(a, out, "--duration", a.duration)  # first: it may skip (77)
+    sil = sil_codec(a, work / "sil", a.duration)
+    check(rc == 0, f"tools/hil exit status {rc}")
+    if rc != 0:
+        return
+    compare_with_sil(sil, out, "realistic")
+    h = json.loads((out / "summary.json").read_text())
+    print(f"real-sim2-delay over vcan0, {a.duration} s: max |e| = {h['max_abs_error_rad']} rad, "
+          f"saturated ticks {h['saturated_ticks']}")
+    check(max(h["max_abs_error_rad"]) <= 4e-4, "realistic: max |e_i| <= 4e-4 rad (issue 8, encoder + late drive)")
+    check(h["saturated_ticks"] == 0, "realistic: no saturated tick")
+
+
 def case_faults(a, work):
     # 1. the robot (all drives) dies: the controller must go to 0 V within 3 ticks.
     out = work / "kill-sim"
@@ -243,12 +264,13 @@ def case_realtime(a, work):
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("case", choices=["lockstep", "inject", "faults", "realtime"])
+    ap.add_argument("case", choices=["lockstep", "inject", "faults", "realtime", "realistic"])
     ap.add_argument("--build", required=True)
     ap.add_argument("--work", required=True)
     ap.add_argument("--native-only", action="store_true")
     ap.add_argument("--duration", default="5")
     a = ap.parse_args()
+    a.scenario = SCENARIO
     if not (Path("/proc/net/can").exists() or shutil.which("linux.uml")):
         print("SKIP: no CAN in this kernel and no User-Mode Linux (linux.uml) to provide it")
         return 77
@@ -256,7 +278,7 @@ def main():
     shutil.rmtree(work, ignore_errors=True)
     work.mkdir(parents=True)
     {"lockstep": case_lockstep, "inject": lambda a_, w: case_lockstep(a_, w, inject=True),
-     "faults": case_faults, "realtime": case_realtime}[a.case](a, work)
+     "faults": case_faults, "realtime": case_realtime, "realistic": case_realistic}[a.case](a, work)
     print(f"{len(ERRORS)} failure(s)")
     return 1 if ERRORS else 0
 
