@@ -9,7 +9,8 @@ repetita_warnings(repetita-bench-firmware)
 # tick on it; TARGET_EXISTS is evaluated at generate time, so the order does not matter.
 set(have_paper "$<TARGET_EXISTS:repetita_table_paper_95>")
 target_link_libraries(repetita-bench-firmware PRIVATE
-  "$<${have_paper}:repetita_table_paper_95>")
+  "$<${have_paper}:repetita_table_paper_95>" "$<${have_paper}:repetita_table_real_95>"
+  "$<${have_paper}:repetita_table_real_95_delay>")
 target_compile_definitions(repetita-bench-firmware PRIVATE
   "$<${have_paper}:REPETITA_BENCH_HAVE_PAPER_95>")
 

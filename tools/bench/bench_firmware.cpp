@@ -10,6 +10,8 @@
 #include "repetita/firmware/testing/synthetic_table.hpp"
 #ifdef REPETITA_BENCH_HAVE_PAPER_95
 #include "repetita/tables/paper_95.hpp"
+#include "repetita/tables/real_95.hpp"
+#include "repetita/tables/real_95_delay.hpp"
 #endif
 
 namespace {
@@ -55,6 +57,10 @@ void BM_Tick_Stride1(benchmark::State& st) { tick_loop(st, synthetic(1u).view(),
 void BM_Tick_Stride20_NoTdc(benchmark::State& st) { tick_loop(st, synthetic(20u).view(), false); }
 #ifdef REPETITA_BENCH_HAVE_PAPER_95
 void BM_Tick_Paper95(benchmark::State& st) { tick_loop(st, repetita::tables::paper_95, true); }
+// The realistic plant's default (observer + modelled-current lag inversion) and its
+// late-drive twin (+ one-step prediction, a second table lookup): issue 8.
+void BM_Tick_Real95(benchmark::State& st) { tick_loop(st, repetita::tables::real_95, true); }
+void BM_Tick_Real95Delay(benchmark::State& st) { tick_loop(st, repetita::tables::real_95_delay, true); }
 #endif
 
 void BM_Init_Stride20(benchmark::State& state) {  // header + CRC + finiteness of 1000 steps
@@ -72,5 +78,7 @@ BENCHMARK(BM_Tick_Stride1);
 BENCHMARK(BM_Tick_Stride20_NoTdc);
 #ifdef REPETITA_BENCH_HAVE_PAPER_95
 BENCHMARK(BM_Tick_Paper95);
+BENCHMARK(BM_Tick_Real95);
+BENCHMARK(BM_Tick_Real95Delay);
 #endif
 BENCHMARK(BM_Init_Stride20)->Unit(benchmark::kMicrosecond);
