@@ -60,6 +60,7 @@ TEST_CASE("sil: sim1 (set point) converges and respects the voltage limit", "[si
   CHECK(r.trace.back().t_s == Approx(40.0).margin(1e-9));
   for (const auto& row : r.trace) REQUIRE(row.V_v.cwiseAbs().maxCoeff() <= 40.0);
   CHECK(r.summary.saturated_ticks > 0);  // the 1 rad initial error does hit the limit
+  CHECK(r.summary.saturated_ticks_after_5s == 0);  // ...only in the start-up transient
   CHECK(r.summary.faults == 0u);
 }
 

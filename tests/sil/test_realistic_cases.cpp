@@ -85,6 +85,7 @@ TEST_CASE("realistic: the paper's design is unstable on this plant, as the gener
   INFO("paper-95 on real-sim2-encoder: max |e| = " << paper.max_abs_error_rad.transpose() << ", saturated "
                                                    << paper.saturated_ticks);
   CHECK(paper.saturated_ticks > 10000);
+  CHECK(paper.saturated_ticks_after_5s > 10000);  // all along: a limit cycle
   CHECK(paper.max_abs_error_rad.maxCoeff() > 1e-2);
   // ...which the generator's frozen-time check of the sampled loop sees coming: stable
   // with the current neglected (the paper's plant), unstable with L_a at 1x and 2x.

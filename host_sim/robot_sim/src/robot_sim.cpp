@@ -357,6 +357,7 @@ struct RobotSim::Impl {
     s.duration_s = out.trace.empty() ? 0.0 : out.trace.back().t_s;
     s.ticks = static_cast<long long>(out.trace.size());
     s.saturated_ticks = saturated;
+    s.v_max_v = v_max_v;
     s.faults = controller_faults;
     s.first_fault_t_s = first_fault_t_s;
     sil::summarize(out.trace, s);

@@ -84,10 +84,13 @@ void summarize(const std::vector<TraceRow>& trace, Summary& s) {
   }
   s.final_error_norm_rad = trace.empty() ? 0.0 : trace.back().e_rad.norm();
   s.settle_1e3_s = 0.0;
+  s.saturated_ticks_after_5s = 0;
   double sum_dV2 = 0.0;
   for (std::size_t i = 0; i < trace.size(); ++i) {
     if (trace[i].e_rad.norm() >= 1e-3) s.settle_1e3_s = (i + 1 < trace.size()) ? trace[i + 1].t_s : trace[i].t_s;
     if (i > 0) sum_dV2 += (trace[i].V_v - trace[i - 1].V_v).squaredNorm();
+    if (s.v_max_v > 0.0 && trace[i].t_s >= 5.0 - 1e-9 && trace[i].V_v.cwiseAbs().maxCoeff() >= s.v_max_v - 1e-6)
+      ++s.saturated_ticks_after_5s;
   }
   s.rms_dV_v = trace.size() > 1 ? std::sqrt(sum_dV2 / (3.0 * static_cast<double>(trace.size() - 1))) : 0.0;
 }
@@ -156,6 +159,7 @@ Run run(const scenario::Scenario& sc, const gaingen::GeneratedTable& table) {
   s.duration_s = static_cast<double>(ticks) * sigma_s;
   s.faults = ctl.faults();
   s.ticks = ticks + 1;
+  s.v_max_v = static_cast<double>(table.header.v_max_v);
   summarize(out.trace, s);
   return out;
 }
@@ -177,6 +181,7 @@ nlohmann::json summary_json(const Summary& s) {
   j["final_error_norm_rad"] = s.final_error_norm_rad;
   j["max_abs_voltage_v"] = arr(s.max_abs_voltage_v);
   j["saturated_ticks"] = s.saturated_ticks;
+  j["saturated_ticks_after_5s"] = s.saturated_ticks_after_5s;
   j["settle_1e3_s"] = s.settle_1e3_s;
   j["rms_dV_v"] = s.rms_dV_v;
   j["faults"] = s.faults;
