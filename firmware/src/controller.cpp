@@ -79,6 +79,13 @@ bool all_finite(const float* p, std::size_t n) {
   return true;
 }
 
+// The nominal armature circuit over one period with V held (docs/derivation.md §11.2):
+// i' = a i + (1 - a) (V - K_b/r qd) / R_a.
+float advance_current(const EstimatorParams& e, int j, float i, float V, float qd) {
+  const float a = e.lag_decay[j];
+  return a * i + (1.f - a) * (V - e.K_b_over_r[j] * qd) / e.R_a_ohm[j];
+}
+
 bool valid_estimator(const EstimatorParams& e) {
   if (e.estimator > static_cast<std::uint32_t>(Estimator::kObserver)) return false;
   if (e.current_lag > static_cast<std::uint32_t>(CurrentLag::kMeasured)) return false;
@@ -235,6 +242,7 @@ Command Controller::tick(const Measurement& m, float measured_period_s) {
   const std::uint32_t lag = est_.current_lag;
   const bool lag_model = lag == static_cast<std::uint32_t>(CurrentLag::kModel);
   const bool lag_measured = lag == static_cast<std::uint32_t>(CurrentLag::kMeasured);
+  const bool lag_inverted = lag_model || lag_measured;
 
   std::uint32_t bad = kFaultNone;
   if (!all_finite(m.q_rad, kJoints) || !all_finite(m.qd_radps, kJoints))
@@ -329,9 +337,7 @@ Command Controller::tick(const Measurement& m, float measured_period_s) {
   for (int j = 0; j < kJoints; ++j) {
     if (lag_measured) i_now[j] = m.i_a[j];
     if (lag_model) {
-      const float a = est_.lag_decay[j];
-      h_.i_hat[j] = a * h_.i_hat[j] +
-                    (1.f - a) * (V_acted[j] - est_.K_b_over_r[j] * qd_now[j]) / est_.R_a_ohm[j];
+      h_.i_hat[j] = advance_current(est_, j, h_.i_hat[j], V_acted[j], qd_now[j]);
       i_now[j] = h_.i_hat[j];
     }
   }
@@ -347,10 +353,8 @@ Command Controller::tick(const Measurement& m, float measured_period_s) {
     for (int j = 0; j < kJoints; ++j) {
       x_fb[j] = x_fb[j] + sigma_s_ * ev(j);
       x_fb[kJoints + j] = v_next(j);
-      if (lag != static_cast<std::uint32_t>(CurrentLag::kNone)) {  // the current at k+1
-        const float a = est_.lag_decay[j];
-        i_now[j] = a * i_now[j] + (1.f - a) * (h_.V_prev[j] - est_.K_b_over_r[j] * qd_now[j]) / est_.R_a_ohm[j];
-      }
+      // The current at k+1: V_{k-1} acts over [k, k+1].
+      if (lag_inverted) i_now[j] = advance_current(est_, j, i_now[j], h_.V_prev[j], qd_now[j]);
     }
     table_values_at(GainTable{header_, steps_, nullptr}, k_next, next);
     cmd = &next;
@@ -378,7 +382,7 @@ Command Controller::tick(const Measurement& m, float measured_period_s) {
     float V_unclamped = V_star;
     const float g = est_.lag_gain[j];
     float V_eff = 0.f;
-    if (lag != static_cast<std::uint32_t>(CurrentLag::kNone)) {
+    if (lag_inverted) {
       V_eff = est_.R_a_ohm[j] * i_now[j] + est_.K_b_over_r[j] * qd_now[j];
       V_unclamped = V_star + g * (V_star - V_eff);
     }
@@ -388,7 +392,7 @@ Command Controller::tick(const Measurement& m, float measured_period_s) {
     const bool clamped = V != V_unclamped;
     // Errata 9: the history keeps the input really applied, or the TDC term winds up;
     // with the lag inverted, the effective voltage that V gives.
-    const float V_star_applied = !clamped ? V_star : (lag != static_cast<std::uint32_t>(CurrentLag::kNone) ? (V + g * V_eff) / (1.f + g) : V);
+    const float V_star_applied = !clamped ? V_star : (lag_inverted ? (V + g * V_eff) / (1.f + g) : V);
     u_applied[j] = clamped ? V_d - V_star_applied : u(j);
     if (clamped) status |= (kStatusVoltageLimitJoint0 << j);
     V_sent[j] = V;

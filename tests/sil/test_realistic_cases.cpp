@@ -3,7 +3,6 @@
 // the scenario's own controller (gains/real-*.toml; disturbance seed 1, sigma = 1 ms),
 // plus the generator's loop-stability check against what the SIL run does.
 #include "repetita/gaingen/generate.hpp"
-#include "repetita/gaingen/stability.hpp"
 #include "repetita/scenario/scenario.hpp"
 #include "repetita/sil/sil.hpp"
 
@@ -103,5 +102,20 @@ TEST_CASE("realistic: the default variant's loop is stable for true L_a 0.5x to 
       INFO("L_a x " << scale << ": rho = " << loop_rho(t, scale));
       CHECK(loop_rho(t, scale) < 1.0);
     }
+  }
+}
+
+TEST_CASE("realistic: a measured-current controller on a plant without a current sensor is refused by name",
+          "[sil][realistic]") {
+  const auto sc = repetita::scenario::load_scenario(kGains + "real-sim2-encoder.toml");
+  const auto table = repetita::sil::scenario_table(sc, kGains + "real-95-current.toml");
+  try {
+    repetita::sil::run(sc, table);
+    FAIL("accepted");
+  } catch (const repetita::config::ConfigError& e) {
+    const std::string msg = e.what();
+    INFO(msg);
+    CHECK(msg.find("real-sim2-encoder.toml: measurement.current: expected true") != std::string::npos);
+    CHECK(msg.find("real-95-current") != std::string::npos);
   }
 }

@@ -147,7 +147,6 @@ std::string fault_names(std::uint32_t w) {
 // Everything after the table is chosen: runs the ticks on `board` and records.
 struct Recorder {
   std::vector<repetita::sil::TraceRow> trace;
-  long long saturated = 0;
   double first_fault_t_s = -1.0;
 };
 
@@ -309,7 +308,6 @@ int main(int argc, char** argv) {
         row.u2_v[j] = static_cast<double>(r.command.u2_v[j]);
       }
       rec.trace.push_back(row);
-      if (r.command.saturated) ++rec.saturated;
 
       if (r.command.faults != reported_faults) {
         // EMCY 0x6000: vendor code = low byte of the fault word, detail = the rest.
@@ -349,7 +347,7 @@ int main(int argc, char** argv) {
     sm.sigma_s = sigma_s;
     sm.duration_s = rec.trace.empty() ? 0.0 : rec.trace.back().t_s;
     sm.ticks = static_cast<long long>(rec.trace.size());
-    sm.saturated_ticks = rec.saturated;
+    sm.v_max_v = static_cast<double>(table->header->v_max_v);  // summarize() counts the saturated ticks
     sm.faults = ctl.faults();
     sm.first_fault_t_s = rec.first_fault_t_s;
     repetita::sil::summarize(rec.trace, sm);

@@ -190,7 +190,6 @@ struct RobotSim::Impl {
   void record_pending() {
     if (!have_sample) return;
     trace.push_back(pending);
-    if (pending.V_v.cwiseAbs().maxCoeff() >= v_max_v - 1e-6) ++saturated;
     have_sample = false;
   }
 
@@ -356,7 +355,6 @@ struct RobotSim::Impl {
     s.sigma_s = sigma_s;
     s.duration_s = out.trace.empty() ? 0.0 : out.trace.back().t_s;
     s.ticks = static_cast<long long>(out.trace.size());
-    s.saturated_ticks = saturated;
     s.v_max_v = v_max_v;
     s.faults = controller_faults;
     s.first_fault_t_s = first_fault_t_s;
@@ -390,7 +388,6 @@ struct RobotSim::Impl {
   bool saw_controller_operational = false;
   sil::TraceRow pending{};
   std::vector<sil::TraceRow> trace;
-  long long saturated = 0;
   unsigned controller_faults = 0;
   double first_fault_t_s = -1.0;
   End result = End::kRunning;

@@ -21,6 +21,11 @@ Run run_codec_loopback(const scenario::Scenario& sc, const gaingen::GeneratedTab
     throw config::ConfigError(sc.file + ": duration_s: expected a whole number of sigma_s (" + std::to_string(sigma_s) + " s)");
   }
 
+  if (table.header.estimator.current_lag == static_cast<std::uint32_t>(fw::CurrentLag::kMeasured)) {
+    throw config::ConfigError(sc.file + ": controller: expected a controller that needs no measured current over CAN "
+                              "(the feedback frame carries none), got " + table.name + " (current_lag = \"measured\")");
+  }
+
   can::LoopbackBus<2, 64> bus;
   auto& ctrl_port = bus.port(0);
   auto& drive_port = bus.port(1);
@@ -57,12 +62,10 @@ Run run_codec_loopback(const scenario::Scenario& sc, const gaingen::GeneratedTab
   while (ctrl_port.receive(f, 0) == hal::Status::kOk) board.handle(f);
   if (!board.drives_operational()) throw std::runtime_error("codec loopback: drives did not become operational");
 
-  long long saturated = 0;
   double first_fault_t_s = -1.0;
   for (long long k = 0; k <= ticks; ++k) {
     now_ns = static_cast<std::uint64_t>(std::llround(static_cast<double>(k) * sigma_s * 1e9));
     const fw::LoopResult r = fw::run_one_tick(ctl, board);
-    if (r.command.saturated) ++saturated;
     if (r.command.faults != 0 && first_fault_t_s < 0) first_fault_t_s = static_cast<double>(k) * sigma_s;
   }
   send_nmt(can::NmtCommandSpecifier::kStop);
@@ -72,7 +75,6 @@ Run run_codec_loopback(const scenario::Scenario& sc, const gaingen::GeneratedTab
   }
   out.summary.faults = ctl.faults();
   out.summary.first_fault_t_s = first_fault_t_s;
-  out.summary.saturated_ticks = saturated;
   return out;
 }
 

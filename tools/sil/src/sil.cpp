@@ -84,13 +84,16 @@ void summarize(const std::vector<TraceRow>& trace, Summary& s) {
   }
   s.final_error_norm_rad = trace.empty() ? 0.0 : trace.back().e_rad.norm();
   s.settle_1e3_s = 0.0;
+  s.saturated_ticks = 0;
   s.saturated_ticks_after_5s = 0;
   double sum_dV2 = 0.0;
   for (std::size_t i = 0; i < trace.size(); ++i) {
     if (trace[i].e_rad.norm() >= 1e-3) s.settle_1e3_s = (i + 1 < trace.size()) ? trace[i + 1].t_s : trace[i].t_s;
     if (i > 0) sum_dV2 += (trace[i].V_v - trace[i - 1].V_v).squaredNorm();
-    if (s.v_max_v > 0.0 && trace[i].t_s >= 5.0 - 1e-9 && trace[i].V_v.cwiseAbs().maxCoeff() >= s.v_max_v - 1e-6)
-      ++s.saturated_ticks_after_5s;
+    if (s.v_max_v > 0.0 && trace[i].V_v.cwiseAbs().maxCoeff() >= s.v_max_v - 1e-6) {
+      ++s.saturated_ticks;
+      if (trace[i].t_s >= 5.0 - 1e-9) ++s.saturated_ticks_after_5s;
+    }
   }
   s.rms_dV_v = trace.size() > 1 ? std::sqrt(sum_dV2 / (3.0 * static_cast<double>(trace.size() - 1))) : 0.0;
 }
@@ -102,6 +105,11 @@ Run run(const scenario::Scenario& sc, const gaingen::GeneratedTable& table) {
   if (std::abs(ticks_d - static_cast<double>(ticks)) > 1e-6 * ticks_d) {
     throw config::ConfigError(sc.file + ": duration_s: expected a whole number of sigma_s (" +
                               std::to_string(sigma_s) + " s)");
+  }
+  if (table.header.estimator.current_lag == static_cast<std::uint32_t>(fw::CurrentLag::kMeasured) &&
+      !sc.measurement.current) {
+    throw config::ConfigError(sc.file + ": measurement.current: expected true: controller " + table.name +
+                              " inverts the current lag with the measured current (current_lag = \"measured\"), got false");
   }
   const model::RobotParams truth = model::load_robot(sc.true_robot).nominal(sc.true_scale);
   const gaingen::StepDetail& k0 = table.full.front();
@@ -144,7 +152,6 @@ Run run(const scenario::Scenario& sc, const gaingen::GeneratedTable& table) {
     row.meas_q_rad = to_vec3(board.last_sample().q_rad);
     row.meas_qd_radps = to_vec3(board.last_sample().qd_radps);
     out.trace.push_back(row);
-    if (r.command.saturated) ++out.summary.saturated_ticks;
     if (r.command.faults != 0 && out.summary.first_fault_t_s < 0) out.summary.first_fault_t_s = t_s;
     if (k < ticks) plant.step(board.voltage(), xi, sigma_s);
   }

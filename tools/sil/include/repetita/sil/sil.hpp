@@ -39,9 +39,9 @@ struct Summary {
   Vec3 max_abs_error_after_5s_rad = Vec3::Zero();
   double final_error_norm_rad = 0.0;
   Vec3 max_abs_voltage_v = Vec3::Zero();
+  // Ticks with some |V| at the limit, all and from 5 s on (a limit cycle, not the
+  // start-up transient). Counted by summarize() from the trace against v_max_v.
   long long saturated_ticks = 0;
-  // Ticks from 5 s on with some |V| at the limit: a limit cycle, not the start-up
-  // transient. Counted by summarize() from the trace against v_max_v.
   long long saturated_ticks_after_5s = 0;
   double v_max_v = 0.0;  // the table's voltage limit (set by the runner before summarize)
   // Time from which ||e|| stays below 1e-3 rad to the end (0: always below; the
