@@ -8,3 +8,14 @@ target_compile_definitions(test_sil PRIVATE
 target_compile_options(test_sil PRIVATE ${REPETITA_DEBUG_O1})
 repetita_warnings(test_sil)
 catch_discover_tests(test_sil)
+
+# The voltage sequence of every scenario in gains/, against fingerprints recorded
+# before the joint-count template (issue 12). Release only: 26 runs of 40 s each take
+# ~25 s optimised and minutes under ASan; the fingerprint is of the optimised build.
+if(NOT REPETITA_SANITIZE)
+  add_executable(test_voltage_fixture test_voltage_fixture.cpp)
+  target_link_libraries(test_voltage_fixture PRIVATE repetita_sil repetita_catch_main)
+  target_compile_definitions(test_voltage_fixture PRIVATE REPETITA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  repetita_warnings(test_voltage_fixture)
+  catch_discover_tests(test_voltage_fixture)
+endif()
