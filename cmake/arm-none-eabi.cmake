@@ -2,8 +2,8 @@
 # 12.2 and newlib-nano. Used by the `mcu` presets:
 #   cmake --workflow --preset mcu
 #
-# What it fixes for every target of the cross build (DESIGN.md, "Facts about the
-# toolchain"): the CPU/FPU/ABI, no exceptions/RTTI/thread-safe statics (no unwinder, no
+# What it fixes for every target of the cross build (docs/design.md §8):
+# the CPU/FPU/ABI, no exceptions/RTTI/thread-safe statics (no unwinder, no
 # libstdc++ locking), one section per function/object so --gc-sections drops what is
 # unused, and -ffp-contract=off so float results do not depend on whether the compiler
 # fuses a*b+c into VFMA: the host firmware build uses the same flag, which is what makes

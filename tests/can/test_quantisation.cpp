@@ -33,7 +33,7 @@ struct Outcome {
   int codec_failures = 0;
 };
 
-// q_d = cos(0.1 pi t) on every joint (the paper's trajectory, DESIGN.md).
+// q_d = cos(0.1 pi t) on every joint (the paper's trajectory, docs/design.md §7).
 Outcome run(const scenario::Scenario& sc, const fw::GainTable& table, bool through_codec) {
   const double pi = 3.14159265358979323846, w = 0.1 * pi;
   const double sigma_s = table.header->sigma_s;

@@ -60,7 +60,7 @@ const Accepted kAccepted[] = {
     {Kind::kRobot, "link[*].com_m", "element[*]-negative", "centre-of-mass coordinates in frame i have any sign"},
     {Kind::kRobot, "link[*].com_m", "element[*]-zero", "centre-of-mass coordinates in frame i may be 0"},
     {Kind::kRobot, "motor[*].B_m_Nms_per_rad", "zero", "no viscous friction is physical (non_negative)"},
-    {Kind::kRobot, "motor[*].L_a_H", "zero", "inductance neglected, DESIGN item 7 (non_negative)"},
+    {Kind::kRobot, "motor[*].L_a_H", "zero", "inductance neglected, docs/design.md §2.7 (non_negative)"},
     // controller configurations (gains/paper-*.toml)
     {Kind::kController, "trajectory.offset_rad", "removed", "documented default 0 (eq. 41)"},
     {Kind::kController, "trajectory.amplitude_rad", "removed", "documented default 1 (eq. 41)"},

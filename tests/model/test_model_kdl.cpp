@@ -1,5 +1,5 @@
 // Closed-form D, C, g against an independent Orocos KDL computation, plus the
-// structural properties of the model (DESIGN "Checks that make a result believable").
+// structural properties of the model (docs/design.md §6).
 #include "repetita/model/robot.hpp"
 #include "test_support.hpp"
 

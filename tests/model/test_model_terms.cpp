@@ -1,4 +1,4 @@
-// M, N, W of eqs. (3)-(5) and RobotParams::nominal (DESIGN item 8).
+// M, N, W of eqs. (3)-(5) and RobotParams::nominal (docs/design.md §2.8).
 #include "repetita/model/robot.hpp"
 #include "test_support.hpp"
 

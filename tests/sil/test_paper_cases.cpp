@@ -1,4 +1,4 @@
-// The paper's cases in SIL with the bounds of issue 4 (DESIGN.md results table):
+// The paper's cases in SIL with the bounds of issue 4 (docs/design.md §7):
 // sim2 max error per joint <= 1e-4 rad; sim3 >= 50x sim2 on every joint; sim1 error
 // norm < 1e-3 rad from 10 s on, < 5e-5 rad at 40 s, |V| <= 40 V throughout;
 // sim4b <= 2e-4 rad. Each case runs once (cached) and is shared by the checks.

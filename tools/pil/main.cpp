@@ -3,7 +3,7 @@
 //   repetita-pil synth   --out meas.csv [--duration-s 40] [--seed 1] ...
 //       A measurement recording from a closed loop of the host firmware with the
 //       table's own nominal error dynamics (eq. 16), a piecewise-constant input
-//       disturbance (DESIGN.md item 5) and measurement noise: realistic magnitudes
+//       disturbance (docs/design.md §2.5) and measurement noise: realistic magnitudes
 //       (errors ~1e-5 rad, voltages well inside the limit, the time-delay term busy
 //       cancelling the disturbance) until a recorded SIL/HIL run replaces it.
 //   repetita-pil pack    --csv meas.csv --out input.bin [--no-tdc] [--no-deadline]

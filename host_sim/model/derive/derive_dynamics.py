@@ -8,7 +8,7 @@ Needs Debian's python3-sympy. Output: for each appendix entry, "OK" or the resid
 paper's case (products of inertia = 0, z_i = 0); then the derived entries of the paper's
 case in the form coded in host_sim/model/src/robot.cpp. See docs/derivation.md.
 
-Conventions (DESIGN.md items 2, 6): standard DH, A_i = Rz(q_i) Tz(d_i) Tx(a_i) Rx(alpha_i),
+Conventions (docs/design.md §2.2, §2.6): standard DH, A_i = Rz(q_i) Tz(d_i) Tx(a_i) Rx(alpha_i),
 link 1: d1 = 0.28 (symbol d1), a1 = 0, alpha1 = pi/2; link 2: a2; link 3: a3.
 r_i = (x_i, y_i, z_i) is the centre of mass in frame i; I_i is the inertia tensor about
 the centre of mass in frame-i axes, entries named as matrix entries:
@@ -139,7 +139,7 @@ APPENDIX = {
 
 
 def paper_case(e):
-    """Products of inertia and z_i are 0 (the paper's data, DESIGN item 6)."""
+    """Products of inertia and z_i are 0 (the paper's data, docs/design.md §2.6)."""
     subs = {s: 0 for s in list(Ixy) + list(Ixz) + list(Iyz) + list(z)}
     return sp.expand(e.subs(subs))
 

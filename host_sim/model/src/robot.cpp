@@ -27,8 +27,8 @@ std::string num(double v) {
   return os.str();
 }
 
-// The closed form below is for the paper's geometry only (Table 1 corrected, DESIGN
-// item 2): joint 1 vertical, joints 2 and 3 parallel and horizontal.
+// The closed form below is for the paper's geometry only (Table 1 corrected,
+// docs/design.md §2.2): joint 1 vertical, joints 2 and 3 parallel and horizontal.
 void require_value(const Fields& f, const char* key, double got, double want, const char* why) {
   if (std::abs(got - want) > 1e-12) f.fail(key, num(want) + " (" + why + ")", num(got));
 }
@@ -226,7 +226,7 @@ RobotParams RobotParams::nominal(double scale) const {
   if (!std::isfinite(scale) || !(scale > 0.0)) {
     throw std::invalid_argument("RobotParams::nominal: scale must be finite and > 0, got " + num(scale));
   }
-  RobotParams n = *this;  // DH table and g stay exact (DESIGN item 8)
+  RobotParams n = *this;  // DH table and g stay exact (docs/design.md §2.8)
   for (auto& l : n.links) {
     l.mass_kg *= scale;
     l.com_m *= scale;

@@ -150,7 +150,7 @@ GeneratedTable generate(const ControllerConfig& cfg, const std::vector<double>& 
   std::vector<Mat63> B(un);
 
   // Linearised error dynamics and feed-forward along q_d, nominal model throughout
-  // (DESIGN item 10): A(t), B(t) of (15), discretised by (16); V_d of (10).
+  // (docs/design.md §2.10): A(t), B(t) of (15), discretised by (16); V_d of (10).
   double worst_excess = 0.0;
   int worst_k = -1;
   int worst_joint = 0;

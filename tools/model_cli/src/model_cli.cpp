@@ -92,7 +92,7 @@ int run(int argc, char** argv) {
   app.add_option("--robot", robot, "robot TOML file (e.g. gains/robot/paper-arm.toml)")->required();
   app.add_option("--q", q_text, "joint angles [rad]: a,b,c")->required();
   app.add_option("--qd", qd_text, "joint velocities [rad/s]: a,b,c")->required();
-  app.add_option("--scale", scale_text, "parameter scale: 1 = true model, 0.95 = nominal (DESIGN item 8)");
+  app.add_option("--scale", scale_text, "parameter scale: 1 = true model, 0.95 = nominal (docs/design.md §2.8)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

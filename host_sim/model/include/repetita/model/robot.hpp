@@ -31,7 +31,7 @@ struct LinkInertia {
 // One permanent-magnet DC servo motor with its gear (Table 3), SI units.
 struct Motor {
   double K_b = 0.0;  // back-EMF constant [V s/rad]
-  double K_m = 0.0;  // torque constant [N m/A] (not in Table 3: K_m = K_b, DESIGN item 3)
+  double K_m = 0.0;  // torque constant [N m/A] (not in Table 3: K_m = K_b, docs/design.md §2.3)
   double J_m = 0.0;  // rotor inertia [kg m^2]
   double B_m = 0.0;  // viscous damping [N m s/rad]
   double r = 0.0;    // gear ratio, joint speed / motor speed
@@ -46,7 +46,7 @@ struct RobotParams {
   double g_mps2 = 9.8;
 
   // The controller's nominal model: every parameter of Tables 2 and 3 and K_m scaled
-  // by `scale` (DESIGN item 8); DH lengths and g stay exact.
+  // by `scale` (docs/design.md §2.8); DH lengths and g stay exact.
   RobotParams nominal(double scale) const;
 };
 

@@ -7,7 +7,7 @@
 //   torque balance K_m i = (J_m / r) qdd + (B_m / r) qd + r (D qdd + C qd + g)
 // With the inductance neglected this is exactly eq. (2), M qdd + N qd + W = V + xi,
 // i.e. the paper's xi of eq. (1) is minus the xi_v passed here (the disturbance is
-// "given to the input of each motor", so it is added to V). DESIGN.md items 5 and 7.
+// "given to the input of each motor", so it is added to V). docs/design.md §2.5 and §2.7.
 #pragma once
 
 #include "repetita/model/robot.hpp"
@@ -90,7 +90,7 @@ class Plant {
   Vec3 Kb_over_r_, Km_over_r_, Jm_over_r2_, Bm_over_r2_, Ra_, La_;
 };
 
-// Piecewise-constant disturbance voltage (DESIGN item 5): per motor, level n (held on
+// Piecewise-constant disturbance voltage (docs/design.md §2.5): per motor, level n (held on
 // [n hold_s, (n+1) hold_s)) is uniform in [-amplitude_v, amplitude_v). Levels come from
 // std::mt19937_64(seed) in order n = 0, 1, ...; motors 0, 1, 2 take consecutive draws.
 // A 64-bit draw x maps to u = (x >> 11) * 2^-53 in [0, 1) (exact in double, the same on

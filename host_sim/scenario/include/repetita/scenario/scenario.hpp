@@ -34,10 +34,10 @@ struct Scenario {
   Eigen::Vector3d q0_rad = Eigen::Vector3d::Zero();
   Eigen::Vector3d qd0_radps = Eigen::Vector3d::Zero();
 
-  sim::PlantOptions plant;           // [plant]: inductance (DESIGN item 7), RK4 sub-steps
+  sim::PlantOptions plant;           // [plant]: inductance (docs/design.md §2.7), RK4 sub-steps
 
   std::uint64_t disturbance_seed = 1;
-  double disturbance_amplitude_v = 4.0;   // DESIGN item 5
+  double disturbance_amplitude_v = 4.0;   // docs/design.md §2.5
   double disturbance_hold_s = 2.0;
 
   sim::MeasurementOptions measurement;    // [measurement]: exact or encoder q, exact or differenced qd
