@@ -39,7 +39,7 @@ constexpr int kFloats = static_cast<int>(sizeof(fw::TableStep) / sizeof(float));
 const float* flat(const fw::TableStep& s) { return reinterpret_cast<const float*>(&s); }
 float* flat(fw::TableStep& s) { return reinterpret_cast<float*>(&s); }
 
-// Observer gains [l_e, l_v, l_w] for one joint (docs/derivation.md §8): the model
+// Observer gains [l_e, l_v, l_w] for one joint (docs/derivation.md §11.3): the model
 // e' = e + sigma ed, ed' = a_v ed + w, w' = w, position measured, correction form
 // x^ = x^- + l (y - C x^-). The estimation error then evolves by (A - l C A), whose three
 // poles Ackermann's formula puts at z0 = exp(-2 pi f sigma): l = phi(A) O^-1 [0 0 1]^T,

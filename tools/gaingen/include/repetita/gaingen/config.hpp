@@ -42,7 +42,7 @@ enum class Riccati {
 };
 const char* to_string(Riccati r);  // "paper-forward" | "periodic"
 
-// [estimator]: the variant of the law (fw::EstimatorParams; docs/derivation.md §8).
+// [estimator]: the variant of the law (fw::EstimatorParams; docs/derivation.md §11).
 // Absent: the paper's law.
 struct EstimatorConfig {
   fw::Estimator tde = fw::Estimator::kPaper;
