@@ -39,7 +39,7 @@ constexpr int kFloats = static_cast<int>(sizeof(fw::TableStep) / sizeof(float));
 const float* flat(const fw::TableStep& s) { return reinterpret_cast<const float*>(&s); }
 float* flat(fw::TableStep& s) { return reinterpret_cast<float*>(&s); }
 
-// Observer gains [l_e, l_v, l_w] for one joint (docs/derivation.md §8): the model
+// Observer gains [l_e, l_v, l_w] for one joint (docs/derivation.md §11.3): the model
 // e' = e + sigma ed, ed' = a_v ed + w, w' = w, position measured, correction form
 // x^ = x^- + l (y - C x^-). The estimation error then evolves by (A - l C A), whose three
 // poles Ackermann's formula puts at z0 = exp(-2 pi f sigma): l = phi(A) O^-1 [0 0 1]^T,
@@ -150,7 +150,7 @@ GeneratedTable generate(const ControllerConfig& cfg, const std::vector<double>& 
   std::vector<Mat63> B(un);
 
   // Linearised error dynamics and feed-forward along q_d, nominal model throughout
-  // (DESIGN item 10): A(t), B(t) of (15), discretised by (16); V_d of (10).
+  // (docs/design.md §2.10): A(t), B(t) of (15), discretised by (16); V_d of (10).
   double worst_excess = 0.0;
   int worst_k = -1;
   int worst_joint = 0;
