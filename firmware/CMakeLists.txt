@@ -13,7 +13,18 @@ target_include_directories(repetita_firmware_headers INTERFACE include)
 #   translation unit, and callers (the SIL runner's plant, tools using dynamic Eigen)
 #   are not forced into EIGEN_NO_MALLOC. The firmware tests add it themselves.
 # - -fno-exceptions -fno-rtti: the MCU build has neither; the host build proves it.
-add_library(repetita_firmware STATIC src/controller.cpp)
+# One object file per joint count (joints.hpp): an image links only the count it uses.
+set(REPETITA_FIRMWARE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/faults.cpp)
+foreach(REPETITA_JOINTS RANGE 1 7)
+  configure_file(src/controller_instance.cpp.in
+    ${CMAKE_CURRENT_BINARY_DIR}/generated/controller_${REPETITA_JOINTS}.cpp @ONLY)
+  list(APPEND REPETITA_FIRMWARE_SOURCES ${CMAKE_CURRENT_BINARY_DIR}/generated/controller_${REPETITA_JOINTS}.cpp)
+endforeach()
+set(REPETITA_FIRMWARE_SOURCES ${REPETITA_FIRMWARE_SOURCES} CACHE INTERNAL "controller core sources")
+set(REPETITA_FIRMWARE_PRIVATE_INCLUDE ${CMAKE_CURRENT_SOURCE_DIR}/src CACHE INTERNAL
+  "the core's private headers (law definitions)")
+add_library(repetita_firmware STATIC ${REPETITA_FIRMWARE_SOURCES})
+target_include_directories(repetita_firmware PRIVATE src)
 target_link_libraries(repetita_firmware PUBLIC repetita_firmware_headers repetita_hal_interfaces
   PRIVATE Eigen3::Eigen)
 target_compile_definitions(repetita_firmware PRIVATE EIGEN_NO_MALLOC EIGEN_DONT_VECTORIZE)
@@ -27,10 +38,8 @@ if(NOT CMAKE_CROSSCOMPILING)
   target_link_libraries(repetita_firmware_testing INTERFACE repetita_firmware_headers)
 endif()
 
-# The core's sources, for test executables that must compile them with extra checks
-# (EIGEN_RUNTIME_NO_MALLOC and live asserts; tests/firmware).
-set(REPETITA_FIRMWARE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/controller.cpp CACHE INTERNAL
-  "controller core sources")
+# REPETITA_FIRMWARE_SOURCES (above): the core's sources, for test executables that must
+# compile them with extra checks (EIGEN_RUNTIME_NO_MALLOC and live asserts; tests/firmware).
 if(NOT CMAKE_CROSSCOMPILING)
   add_subdirectory(linux)  # repetita-ctrl (Linux process)
 endif()

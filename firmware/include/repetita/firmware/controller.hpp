@@ -1,47 +1,47 @@
 // The controller core: the discrete LQ repetitive controller with the robust
-// time-delay term, one tick per sampling period (DESIGN.md, "The control law in one
-// screen"; paper eqs. (25), (32), (36) with DESIGN errata 1 and 9).
+// time-delay term, one tick per sampling period (docs/design.md §1; paper eqs. (15),
+// (25), (32), (36) and (18), with docs/design.md §2.1 and §2.9).
 //
 // Firmware rules: float32 only, fixed-size state, no heap (EIGEN_NO_MALLOC inside),
 // no exceptions, no OS header. The same source runs in the Linux controller process,
 // the SIL runner and the MCU image. The public API uses plain float arrays (no Eigen
 // types), so callers do not need the firmware's Eigen configuration.
 //
-// Per tick k (phase p = k mod N, table values at p interpolated when stride > 1):
-//   x_k  = [q_d - q; qd_d - qd]                         tracking error (6)
-//   u1_k = -K_k x_k                                     DLQ term (32)
-//   u2_k = Mh_k/sigma * (-xv_k + A_lower_{k-1} xv_{k-1} + B_lower_{k-1} u_{k-1})
-//          only the velocity rows of (25): pinv(B_k) = [0, Mh_k/sigma] and the
-//          lower-left block of A_{k-1} is 0; u_{k-1} is the APPLIED input
-//          V_d,k-1 - V_{k-1} after clamping (errata 1 and 9)
-//   V_k  = clamp(V_d,k - (u1_k + u2_k), +-v_max)        (18)
+// Controller<N> is a template on the joint count (repetita/firmware/joints.hpp). One
+// tick is a short sequence of components, each owning its state (law/*.hpp):
+//   TableCursor          phase k -> the table step at k (interpolated) and the
+//                        tracking error x_k = [q_d - q; qd_d - qd] (15)
+//   DisturbanceEstimate  u2's bracket of (25) from x_k and the input that acted over
+//                        [k-1, k] (the paper's estimate, its filtered form, or the
+//                        position observer)
+//   CurrentLagInversion  the armature current now (measured or modelled), for the
+//                        L_a/R_a lag inversion
+//   LateDrivePrediction  for a drive that applies V_k at k+1: x^_{k+1|k}, table at k+1
+//   then u1 = -K x (32), u2 = pinv(B) d (25), V = sat(V_d - u1 - u2) (18), and the
+//   input that was really applied goes into InputHistory for (25) at k+1 (the (36)
+//   form: u_{k-1} is the whole applied input, after the clamp).
+// The variant is chosen once, at init(), from the table header: init() picks the
+// instantiation of the law for it, so tick() has no variant flags in its arithmetic.
 // After init()/reset(): x_{-1} = x_0, u_{-1} = 0 (paper, after eq. 36), with the
 // table at phase N-1 standing for step -1 (the trajectory is periodic).
-//
-// Variants beyond the paper (TableHeader::estimator, docs/derivation.md §11), chosen
-// offline in the controller TOML; the paper's law is estimator = kPaper, no current
-// lag, no delay, and gives bit-identical commands to the law above:
-//   kFiltered   d_k = d_{k-1} + beta (d_raw,k - d_{k-1}), d_raw the bracket of (25)
-//   kObserver   x^ and w^ from the position error: predict e^ + sigma ed^,
-//               A_lower ed^ + B_lower a_{k-1} + w^, w^; correct with gains l * (e - e^-)
-//   delay 1     the drive applies V_k at k+1: feed back x^_{k+1|k} = A_k x^_k +
-//               B_k (a_k - u2_k) with the table at phase k+1
-//   current lag V = V* + g (V* - (R_a i + K_b/r qd)): inverts the nominal L_a/R_a lag
-//               over one period, i measured or from the nominal circuit model
 #pragma once
 
 #include <cstdint>
 
 #include "repetita/firmware/faults.hpp"
+#include "repetita/firmware/joints.hpp"
+#include "repetita/firmware/law/current_lag.hpp"
+#include "repetita/firmware/law/disturbance.hpp"
+#include "repetita/firmware/law/input_history.hpp"
+#include "repetita/firmware/law/table_cursor.hpp"
 #include "repetita/firmware/table.hpp"
 #include "repetita/hal/status.hpp"
 
 namespace repetita::fw {
 
-static_assert(kJoints == repetita::hal::kJoints, "firmware and HAL joint counts differ");
-
 // The measurement the core consumes is the HAL's encoder sample.
-using Measurement = repetita::hal::EncoderSample;
+template <int N>
+using Measurement = repetita::hal::EncoderSample<N>;
 
 struct Settings {
   bool tdc_enabled = true;          // false: u2 = 0 (the paper's Simulation 3)
@@ -50,36 +50,43 @@ struct Settings {
 };
 
 // What one tick commands, plus the diagnostics the SIL trace records.
+template <int N>
 struct Command {
-  float V_v[kJoints];        // voltage to apply (0 on every motor while faulted)
-  float V_d_v[kJoints];      // feed-forward V_d,k from the table
-  float u1_v[kJoints];       // DLQ term -K_k x_k (32)
-  float u2_v[kJoints];       // time-delay term (25); 0 when TDC is off
-  float e_rad[kJoints];      // q_d - q
-  float ed_radps[kJoints];   // qd_d - qd
+  static constexpr int kJoints = N;
+  float V_v[N];              // voltage to apply (0 on every motor while faulted)
+  float V_d_v[N];            // feed-forward V_d,k from the table
+  float u1_v[N];             // DLQ term -K_k x_k (32)
+  float u2_v[N];             // time-delay term (25); 0 when TDC is off
+  float e_rad[N];            // q_d - q
+  float ed_radps[N];         // qd_d - qd
   std::uint32_t phase;       // k mod N used by this tick
   std::uint32_t faults;      // latched Fault bits (0 = running)
   std::uint32_t status;      // StatusBit flags of this tick
-  bool saturated;            // any motor clamped this tick (same as status bits 0..2)
+  bool saturated;            // any motor clamped this tick (a voltage-limit status bit)
 };
 
+template <int N>
 class Controller {
  public:
+  static constexpr int kJoints = N;
+  static constexpr int kStates = states_of(N);
+
   Controller() = default;
 
-  // Validates `table` (header, counts, stride, interpolation, sigma, v_max, CRC32,
-  // finite data). On success resets the controller to phase 0 and returns kOk. On
-  // failure latches kFaultInvalidTable (cleared only by a later successful init) and
-  // returns why; tick() then commands 0 V. The table data must outlive the Controller.
-  TableError init(const GainTable& table, const Settings& settings = Settings{});
+  // Validates `table` (header, joint count, counts, stride, interpolation, sigma, v_max,
+  // law variant, CRC32, finite data). On success resets the controller to phase 0 and
+  // returns kOk. On failure latches kFaultInvalidTable (cleared only by a later
+  // successful init) and returns why; tick() then commands 0 V. The table data must
+  // outlive the Controller.
+  TableError init(const GainTable<N>& table, const Settings& settings = Settings{});
 
   // One control period. `measured_period_s` is the time since the previous tick as
   // the tick source measured it (unchecked on the first tick after init/reset).
-  Command tick(const Measurement& m, float measured_period_s);
+  Command<N> tick(const Measurement<N>& m, float measured_period_s);
 
   // No measurement arrived this period (e.g. CAN feedback timeout): latches
   // kFaultFeedbackMissing and commands 0 V.
-  Command tick_without_measurement();
+  Command<N> tick_without_measurement();
 
   // Latches `fault_bits` (e.g. kFaultHalError from the loop) and goes to the safe state.
   void latch_fault(std::uint32_t fault_bits);
@@ -91,58 +98,76 @@ class Controller {
 
   void set_tdc_enabled(bool on) { settings_.tdc_enabled = on; }
 
-  // Everything tick() carries from one period to the next. Exposed so that the gain
-  // generator can probe tick() as the linear map it is (its stability check runs this
-  // very law, not a copy) and so tests can inspect it.
-  struct History {
-    std::uint32_t phase;            // phase index of the NEXT tick
-    bool have;                      // false: next tick uses x_{-1} = x_0, u_{-1} = 0
-    std::uint64_t last_timestamp_ns;
-    float x_prev[kStates];          // x_{k-1} (the measured error; kObserver: unused)
-    float u_prev[kJoints];          // applied u_{k-1} = V_d - V*_{k-1} (current-free sense)
-    float u_prev2[kJoints];         // u_{k-2}: what a one-period-late drive applied over [k-1, k]
-    float V_prev[kJoints];          // V_{k-1} sent to the drive
-    float V_prev2[kJoints];         // V_{k-2}
-    float d_v[kJoints];             // disturbance term in velocity units: u2 = pinvB d_v
-    float x_hat[kStates];           // kObserver: estimated error state
-    float i_hat[kJoints];           // CurrentLag::kModel: estimated armature current
-    float A_lower_prev[kJoints * kJoints];  // table A_lower at k-1
-    float B_lower_prev[kJoints * kJoints];  // table B_lower at k-1
+  // Everything tick() carries from one period to the next, by component. Exposed so
+  // that the gain generator can probe tick() as the linear map it is (its stability
+  // check runs this very law, not a copy) and so tests can inspect it.
+  struct State {
+    std::uint32_t phase = 0u;              // phase index of the NEXT tick
+    bool started = false;                  // false: next tick starts the history (x_{-1} = x_0)
+    std::uint64_t last_timestamp_ns = 0u;  // the previous sample's, for the staleness check
+    DisturbanceEstimate<N> disturbance{};
+    CurrentLagInversion<N> current_lag{};
+    InputHistory<N> inputs{};
+
+    // Calls f(float* values, int count) for every carried value that is state of the
+    // chosen variant (a value the variant never writes is left out: it would show as a
+    // spurious eigenvalue 1 in the loop check).
+    template <class F>
+    void visit_loop_state(F&& f) {
+      disturbance.visit_loop_state(f);
+      inputs.visit_loop_state(f);
+      current_lag.visit_loop_state(f);
+    }
   };
-  const History& history() const { return h_; }
-  void set_history(const History& h) { h_ = h; }
+  const State& state() const { return s_; }
+  void set_state(const State& s) { s_ = s; }
 
   std::uint32_t faults() const { return faults_; }
   bool ok() const { return faults_ == kFaultNone; }
-  std::uint32_t phase() const { return h_.phase; }
-  std::uint32_t n_steps() const { return n_steps_; }
+  std::uint32_t phase() const { return s_.phase; }
+  std::uint32_t n_steps() const { return cursor_.n_steps(); }
   float sigma_s() const { return sigma_s_; }
   float v_max_v() const { return v_max_v_; }
   const Settings& settings() const { return settings_; }
+  const TableCursor<N>& cursor() const { return cursor_; }
 
  private:
-  Command safe_command() const;  // the one "all off" path: 0 V, current fault word
-  void enter_safe_state(std::uint32_t fault_bits);
+  // The law for one variant, chosen at init() (controller.cpp).
+  using Law = Command<N> (Controller::*)(const Measurement<N>&);
+  template <DisturbanceEstimator D, CurrentLag L, bool kLateDrive>
+  Command<N> law(const Measurement<N>& m);
+  static Law law_for(const LawVariant<N>& v);
 
-  const TableHeader* header_ = nullptr;
-  const TableStep* steps_ = nullptr;
+  Command<N> safe_command() const;  // the one "all off" path: 0 V, current fault word
+  void enter_safe_state(std::uint32_t fault_bits);
+  std::uint32_t sample_faults(const Measurement<N>& m, float measured_period_s) const;
+
+  TableCursor<N> cursor_{};
+  const LawVariant<N>* variant_ = nullptr;
+  Law law_ = nullptr;
   Settings settings_{};
-  std::uint32_t n_steps_ = 0u;
-  std::uint32_t stride_ = 1u;
-  std::uint32_t n_stored_ = 0u;
-  bool linear_ = true;
   float sigma_s_ = 0.f;
   float v_max_v_ = 0.f;
-
-  EstimatorParams est_{};
-
-  // State between ticks: fixed-size.
   std::uint32_t faults_ = kFaultNotInitialized;
-  History h_{};
+  State s_{};
 };
 
 // Table values at phase p (0 <= p < N), interpolated per the header; exposed for
 // tests and tools. `out` receives every field.
-void table_values_at(const GainTable& table, std::uint32_t phase, TableStep& out);
+template <int N>
+void table_values_at(const GainTable<N>& table, std::uint32_t phase, TableStep<N>& out);
+
+// Every count is instantiated in the library, one object file each (firmware/CMakeLists.txt).
+#define REPETITA_FW_EXTERN(n)                     \
+  extern template class Controller<n>;            \
+  extern template void table_values_at<n>(const GainTable<n>&, std::uint32_t, TableStep<n>&);
+REPETITA_FW_EXTERN(1)
+REPETITA_FW_EXTERN(2)
+REPETITA_FW_EXTERN(3)
+REPETITA_FW_EXTERN(4)
+REPETITA_FW_EXTERN(5)
+REPETITA_FW_EXTERN(6)
+REPETITA_FW_EXTERN(7)
+#undef REPETITA_FW_EXTERN
 
 }  // namespace repetita::fw

@@ -9,6 +9,8 @@
 
 #include <cstdint>
 
+#include "repetita/firmware/joints.hpp"
+
 namespace repetita::fw {
 
 // Bit flags in the fault word (Controller::faults(), Command::faults).
@@ -31,11 +33,17 @@ enum Fault : std::uint32_t {
 // Bit flags in the status word (Command::status): limits active this tick, not faults.
 enum StatusBit : std::uint32_t {
   kStatusNone = 0u,
-  kStatusVoltageLimitJoint0 = 1u << 0,  // motor 0 clamped at +-v_max (eq. 18)
-  kStatusVoltageLimitJoint1 = 1u << 1,
-  kStatusVoltageLimitJoint2 = 1u << 2,
+  kStatusVoltageLimitJoint0 = 1u << 0,  // bit j (0 <= j < kMaxJoints): motor j clamped
+                                        // at +-v_max (eq. 18); see status_voltage_limit()
   kStatusTdcOff = 1u << 8,              // time-delay term disabled (u2 = 0, Simulation 3)
 };
+static_assert(kMaxJoints <= 8, "the voltage-limit bits must stay below kStatusTdcOff");
+
+// The voltage-limit status bit of motor `joint`, and all of them.
+constexpr std::uint32_t status_voltage_limit(int joint) {
+  return static_cast<std::uint32_t>(kStatusVoltageLimitJoint0) << joint;
+}
+inline constexpr std::uint32_t kStatusVoltageLimitAny = (1u << kMaxJoints) - 1u;
 
 // Why init() rejected a table. Stable values; kOk is 0.
 enum class TableError : std::uint8_t {
@@ -51,7 +59,8 @@ enum class TableError : std::uint8_t {
   kBadVoltageLimit = 9,     // v_max_v not finite or <= 0
   kCrcMismatch = 10,        // CRC32 of steps[0..n_stored) != data_crc32
   kNonFiniteData = 11,      // a NaN or Inf inside the table data
-  kBadEstimator = 12,       // header.estimator: unknown variant or constants out of range
+  kBadEstimator = 12,       // header.law: unknown variant or constants out of range
+  kJointCountMismatch = 13, // header.joint_count != the controller's joint count
 };
 
 // Short stable names for logs ("bad_magic"); never null.

@@ -3,8 +3,9 @@
 //
 // `Hal` is any type with the three static HAL interfaces (hal/include/repetita/hal/):
 //     hal::Status wait(hal::TickInfo&);             // tick source, measured period
-//     hal::Status read(hal::EncoderSample&);        // encoders
-//     hal::Status write(const hal::MotorVoltages&); // motors
+//     hal::Status read(hal::EncoderSample<N>&);        // encoders
+//     hal::Status write(const hal::MotorVoltages<N>&); // motors
+// for the controller's joint count N.
 // A template, not virtual calls: on the MCU it inlines into the timer ISR.
 #pragma once
 
@@ -15,28 +16,29 @@
 
 namespace repetita::fw {
 
+template <int N>
 struct LoopResult {
   repetita::hal::Status status;  // worst HAL status seen this period
-  Command command;               // what was commanded (0 V when faulted)
+  Command<N> command;            // what was commanded (0 V when faulted)
 };
 
 // wait for the tick -> read encoders -> tick (checks period, staleness, finiteness) ->
 // write voltages. A HAL timeout on read latches kFaultFeedbackMissing; a HAL error
 // latches kFaultHalError. Voltages are written every period, zeros when faulted, so
 // the drive always hears the safe command.
-template <class Hal>
-LoopResult run_one_tick(Controller& ctl, Hal& hal) {
+template <int N, class Hal>
+LoopResult<N> run_one_tick(Controller<N>& ctl, Hal& hal) {
   static_assert(repetita::hal::is_tick_source<Hal>::value, "Hal needs Status wait(TickInfo&)");
-  static_assert(repetita::hal::is_encoder_input<Hal>::value,
-                "Hal needs Status read(EncoderSample&)");
-  static_assert(repetita::hal::is_motor_output<Hal>::value,
-                "Hal needs Status write(const MotorVoltages&)");
+  static_assert(repetita::hal::is_encoder_input<Hal, N>::value,
+                "Hal needs Status read(EncoderSample<N>&)");
+  static_assert(repetita::hal::is_motor_output<Hal, N>::value,
+                "Hal needs Status write(const MotorVoltages<N>&)");
   using repetita::hal::Status;
-  LoopResult r{Status::kOk, Command{}};
+  LoopResult<N> r{Status::kOk, Command<N>{}};
 
   repetita::hal::TickInfo tick{};
   const Status ts = hal.wait(tick);
-  repetita::hal::EncoderSample sample{};
+  repetita::hal::EncoderSample<N> sample{};
   const Status rs = (ts == Status::kOk) ? hal.read(sample) : Status::kOk;
   if (ts != Status::kOk) {
     ctl.latch_fault(kFaultHalError);
@@ -53,8 +55,8 @@ LoopResult run_one_tick(Controller& ctl, Hal& hal) {
     r.command = ctl.tick(sample, tick.measured_period_s);
   }
 
-  repetita::hal::MotorVoltages out{};
-  for (int j = 0; j < kJoints; ++j) out.V_v[j] = r.command.V_v[j];
+  repetita::hal::MotorVoltages<N> out{};
+  for (int j = 0; j < N; ++j) out.V_v[j] = r.command.V_v[j];
   const Status ws = hal.write(out);
   if (ws != Status::kOk) {
     ctl.latch_fault(kFaultHalError);

@@ -1,7 +1,12 @@
 // The gain table the controller core reads: one period of the desired trajectory,
 // generated offline in double by tools/gaingen and stored as float32 `const` data
 // (flash on the MCU). Everything model-dependent lives here, so tick() needs no
-// dynamics at run time (DESIGN.md, "The control law in one screen").
+// dynamics at run time (docs/design.md §1).
+//
+// The joint count N is a template parameter of every type here and of the core
+// (firmware/include/repetita/firmware/joints.hpp): fixed sizes, no heap, one
+// instantiation per arm. The header records N so that a table and a controller of
+// different counts refuse each other at init().
 //
 // Layout contract between the generator and the firmware: plain structs of float32
 // and uint32, no padding, no pointers inside the CRC'd data.
@@ -9,30 +14,35 @@
 
 #include <cstdint>
 
+#include "repetita/firmware/joints.hpp"
+
 namespace repetita::fw {
 
-inline constexpr int kJoints = 3;
-inline constexpr int kStates = 2 * kJoints;
-
 inline constexpr std::uint32_t kTableMagic = 0x51544452u;  // "RDTQ" little-endian
-inline constexpr std::uint32_t kTableFormatVersion = 2u;  // 2: the estimator block
+// 2: the law-variant block; 3: the joint count in the header.
+inline constexpr std::uint32_t kTableFormatVersion = 3u;
 
 // One stored step k of the period (all float32, row-major matrices).
+template <int N>
 struct TableStep {
-  float q_d_rad[kJoints];        // desired position q_d(k sigma)
-  float qd_d_radps[kJoints];     // desired velocity
-  float K[kJoints * kStates];    // DLQ gain K_k, 3x6, eq. (34)
-  float V_d_v[kJoints];          // feed-forward voltage V_d,k, eq. (10), nominal terms
-  float pinvB_lower[kJoints * kJoints];  // Mh(q_d,k)/sigma: lower block of pinv(B_k), eq. (25)
-  float A_lower[kJoints * kJoints];      // I - sigma*Mh^-1 Nh: lower-right block of A_k, eq. (16)
-  float B_lower[kJoints * kJoints];      // sigma*Mh^-1: lower block of B_k, eq. (16)
+  static_assert(valid_joint_count(N), "joint count out of range");
+  static constexpr int kJoints = N;
+  static constexpr int kStates = states_of(N);
+  float q_d_rad[N];              // desired position q_d(k sigma)
+  float qd_d_radps[N];           // desired velocity
+  float K[N * kStates];          // DLQ gain K_k, N x 2N, eq. (34)
+  float V_d_v[N];                // feed-forward voltage V_d,k, eq. (10), nominal terms
+  float pinvB_lower[N * N];      // Mh(q_d,k)/sigma: lower block of pinv(B_k), eq. (25)
+  float A_lower[N * N];          // I - sigma*Mh^-1 Nh: lower-right block of A_k, eq. (16)
+  float B_lower[N * N];          // sigma*Mh^-1: lower block of B_k, eq. (16)
 };
-static_assert(sizeof(TableStep) == 54 * sizeof(float), "TableStep must be unpadded float32");
+// Floats in one step: the unpadded size the generator and the CRC rely on.
+constexpr int table_step_floats(int n) { return 4 * n + n * states_of(n) + 3 * n * n; }
 
 enum class Interpolation : std::uint32_t { kHold = 0, kLinear = 1 };
 
 // How the disturbance / model-error term u2 is estimated (docs/derivation.md §11).
-enum class Estimator : std::uint32_t {
+enum class DisturbanceEstimator : std::uint32_t {
   kPaper = 0,     // eq. (25) as printed: one-step time-delay estimate from measured qd
   kFiltered = 1,  // (25) through a first-order low-pass with coefficient tde_beta
   kObserver = 2,  // per-joint observer of [e, ed, w] from the position error only
@@ -45,24 +55,26 @@ enum class CurrentLag : std::uint32_t {
   kMeasured = 2,  // current measured by the drive (EncoderSample::i_a), lag inverted
 };
 
-// The variant of the law the generator chose (controller TOML [estimator]); all zeros
-// but `estimator = kPaper` is the paper's law unchanged. Per-joint values are nominal.
-struct EstimatorParams {
-  std::uint32_t estimator;              // Estimator
+// Which variant of the law the generator chose (controller TOML [estimator]) and its
+// constants; all zeros is the paper's law unchanged. Per-joint values are nominal.
+template <int N>
+struct LawVariant {
+  std::uint32_t disturbance;            // DisturbanceEstimator
   std::uint32_t current_lag;            // CurrentLag
   std::uint32_t actuation_delay_steps;  // 0, or 1: the drive applies a command one period late
   float tde_beta;                       // kFiltered: coefficient in (0, 1]
-  float observer_gain[kJoints][3];      // kObserver: gains on the position innovation for e, ed, w
-  float lag_decay[kJoints];             // a = exp(-sigma R_a / L_a)
-  float lag_gain[kJoints];              // g = c / (1 - c), c = (L_a / (R_a sigma)) (1 - a)
-  float R_a_ohm[kJoints];               // armature resistance
-  float K_b_over_r[kJoints];            // back-EMF constant on the joint side [V s/rad]
+  float observer_gain[N][3];            // kObserver: gains on the position innovation for e, ed, w
+  float lag_decay[N];                   // a = exp(-sigma R_a / L_a)
+  float lag_inversion_gain[N];          // c / (1 - c), c = (L_a / (R_a sigma)) (1 - a)
+  float R_a_ohm[N];                     // armature resistance
+  float K_b_over_r[N];                  // back-EMF constant on the joint side [V s/rad]
 };
-static_assert(sizeof(EstimatorParams) == 25 * sizeof(float), "EstimatorParams must be unpadded");
 
+template <int N>
 struct TableHeader {
   std::uint32_t magic;           // kTableMagic
   std::uint32_t format_version;  // kTableFormatVersion
+  std::uint32_t joint_count;     // N: must equal the controller's
   std::uint32_t n_steps;         // N = T / sigma, steps in one period
   std::uint32_t stride;          // every stride-th step stored; N % stride == 0
   std::uint32_t n_stored;        // N / stride entries in `steps`
@@ -71,13 +83,14 @@ struct TableHeader {
   float v_max_v;                 // voltage limit, eq. (18)
   std::uint32_t config_hash;     // CRC32 of the generating configuration's bytes
   std::uint32_t data_crc32;      // CRC32 (IEEE 802.3) of steps[0 .. n_stored)
-  EstimatorParams estimator;     // which variant of the law, and its constants
+  LawVariant<N> law;             // which variant of the law, and its constants
 };
 
 // What the firmware is given: a header and its data, both in flash.
+template <int N>
 struct GainTable {
-  const TableHeader* header;
-  const TableStep* steps;
+  const TableHeader<N>* header;
+  const TableStep<N>* steps;
   const char* name;  // e.g. "paper-95"; for logs and --table lookup
 };
 

@@ -1,5 +1,5 @@
 // Motor voltage output. A type `M` models MotorOutput when it has
-//     repetita::hal::Status M::write(const repetita::hal::MotorVoltages& v);
+//     repetita::hal::Status M::write(const repetita::hal::MotorVoltages<N>& v);
 // It applies (or sends) one voltage per motor; the values are already clamped by the
 // controller. Writing all zeros must always be possible: it is the safe state.
 #pragma once
@@ -11,11 +11,11 @@
 
 namespace repetita::hal {
 
-template <class M, class = void>
+template <class M, int N, class = void>
 struct is_motor_output : std::false_type {};
-template <class M>
-struct is_motor_output<M, std::enable_if_t<std::is_same_v<
-    decltype(std::declval<M&>().write(std::declval<const MotorVoltages&>())), Status>>>
+template <class M, int N>
+struct is_motor_output<M, N, std::enable_if_t<std::is_same_v<
+    decltype(std::declval<M&>().write(std::declval<const MotorVoltages<N>&>())), Status>>>
     : std::true_type {};
 
 }  // namespace repetita::hal

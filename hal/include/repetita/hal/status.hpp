@@ -8,14 +8,12 @@
 // own types with the same loop source. Like ros2_control's read(time, period) /
 // write(time, period), every call returns a small Status and the measured period is
 // passed in, never assumed. All data here is fixed-size plain structs: no heap, no
-// exceptions, no OS header.
+// exceptions, no OS header. The joint count N is the core's (repetita/firmware/joints.hpp).
 #pragma once
 
 #include <cstdint>
 
 namespace repetita::hal {
-
-inline constexpr int kJoints = 3;  // the arm's joints = motors (one encoder each)
 
 // Stable numeric values: they appear in logs and traces.
 enum class Status : std::uint8_t {
@@ -25,17 +23,21 @@ enum class Status : std::uint8_t {
 };
 
 // One encoder reading of every joint, taken at one instant.
+template <int N>
 struct EncoderSample {
-  float q_rad[kJoints];       // joint position (after the gear)
-  float qd_radps[kJoints];    // joint velocity
+  static constexpr int kJoints = N;
+  float q_rad[N];             // joint position (after the gear)
+  float qd_radps[N];          // joint velocity
   std::uint64_t timestamp_ns; // when it was sampled (monotonic clock); must advance
-  float i_a[kJoints];         // armature current, when the drive measures it
+  float i_a[N];               // armature current, when the drive measures it
   bool has_current;           // i_a is valid (false: the drive reports no current)
 };
 
 // Motor armature voltages to apply, one per joint.
+template <int N>
 struct MotorVoltages {
-  float V_v[kJoints];
+  static constexpr int kJoints = N;
+  float V_v[N];
 };
 
 // What the tick source reports when it wakes the loop.

@@ -1,6 +1,7 @@
 // Host-only helper (tests, benchmarks, SIL fixtures): an owned gain table built in
 // memory, with a correct header and CRC, so firmware code can be exercised without the
-// generated paper table. Uses std::vector: never linked into the firmware itself.
+// generated paper table, for any joint count N. Uses std::vector: never linked into the
+// firmware itself.
 #pragma once
 
 #include <cstdint>
@@ -12,51 +13,53 @@
 
 namespace repetita::fw::testing {
 
+template <int N>
 struct OwnedTable {
-  TableHeader header{};
-  std::vector<TableStep> steps;
+  TableHeader<N> header{};
+  std::vector<TableStep<N>> steps;
 
   // Recomputes n_stored and the data CRC after the steps were edited.
   void seal() {
     header.n_stored = static_cast<std::uint32_t>(steps.size());
-    header.data_crc32 = crc32(steps.data(), steps.size() * sizeof(TableStep));
+    header.data_crc32 = crc32(steps.data(), steps.size() * sizeof(TableStep<N>));
   }
-  GainTable view() const { return GainTable{&header, steps.data(), "synthetic"}; }
+  GainTable<N> view() const { return GainTable<N>{&header, steps.data(), "synthetic"}; }
 };
 
 // A valid header for n_steps / stride with zeroed steps (sealed).
-inline OwnedTable make_zero_table(std::uint32_t n_steps, std::uint32_t stride,
-                                  float sigma_s = 1e-3f, float v_max_v = 40.f,
-                                  Interpolation interp = Interpolation::kLinear) {
-  OwnedTable t;
+template <int N>
+OwnedTable<N> make_zero_table(std::uint32_t n_steps, std::uint32_t stride, float sigma_s = 1e-3f,
+                              float v_max_v = 40.f, Interpolation interp = Interpolation::kLinear) {
+  OwnedTable<N> t;
   t.header.magic = kTableMagic;
   t.header.format_version = kTableFormatVersion;
+  t.header.joint_count = static_cast<std::uint32_t>(N);
   t.header.n_steps = n_steps;
   t.header.stride = stride;
   t.header.interpolation = static_cast<std::uint32_t>(interp);
   t.header.sigma_s = sigma_s;
   t.header.v_max_v = v_max_v;
   t.header.config_hash = 0u;
-  t.steps.assign(stride == 0u ? 0u : n_steps / stride, TableStep{});
+  t.steps.assign(stride == 0u ? 0u : n_steps / stride, TableStep<N>{});
   t.seal();
   return t;
 }
 
 // Random finite values of realistic magnitude (q_d ~ 1 rad, K ~ 1e3, Mh/sigma ~ 1e3,
 // A_lower ~ I, B_lower ~ 1e-3): for benchmarks and bound tests, not for tracking.
-inline OwnedTable make_random_table(std::uint32_t n_steps, std::uint32_t stride,
-                                    std::uint32_t seed, float sigma_s = 1e-3f,
-                                    float v_max_v = 40.f) {
-  OwnedTable t = make_zero_table(n_steps, stride, sigma_s, v_max_v);
+template <int N>
+OwnedTable<N> make_random_table(std::uint32_t n_steps, std::uint32_t stride, std::uint32_t seed,
+                                float sigma_s = 1e-3f, float v_max_v = 40.f) {
+  OwnedTable<N> t = make_zero_table<N>(n_steps, stride, sigma_s, v_max_v);
   std::mt19937 rng(seed);
   std::uniform_real_distribution<float> u(-1.f, 1.f);
-  for (TableStep& s : t.steps) {
+  for (TableStep<N>& s : t.steps) {
     for (float& v : s.q_d_rad) v = 1.f + 0.5f * u(rng);
     for (float& v : s.qd_d_radps) v = 0.3f * u(rng);
     for (float& v : s.K) v = 1000.f * u(rng);
     for (float& v : s.V_d_v) v = 20.f * u(rng);
-    for (int i = 0; i < kJoints * kJoints; ++i) {
-      const bool diag = i % (kJoints + 1) == 0;
+    for (int i = 0; i < N * N; ++i) {
+      const bool diag = i % (N + 1) == 0;
       s.pinvB_lower[i] = (diag ? 1000.f : 0.f) + 50.f * u(rng);
       s.A_lower[i] = (diag ? 1.f : 0.f) + 1e-3f * u(rng);
       s.B_lower[i] = (diag ? 1e-3f : 0.f) + 5e-5f * u(rng);

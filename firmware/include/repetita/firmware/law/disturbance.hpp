@@ -1,0 +1,69 @@
+// Component of the tick: the disturbance estimate d (velocity units; u2 = pinv(B_k) d),
+// the bracket of eq. (25) restricted to its velocity rows (pinv(B_k) = [0, Mh_k/sigma]
+// and the lower-left block of A_{k-1} is 0):
+//   kPaper     d_k = A_lower_{k-1} xv_{k-1} + B_lower_{k-1} a_{k-1} - xv_k          (25)
+//   kFiltered  d_k = d_{k-1} + beta (bracket of (25) - d_{k-1})
+//   kObserver  x^ and w^ from the position error only: predict e^ + sigma ed^,
+//              A_lower ed^ + B_lower a_{k-1} + w^, w^; correct with gains l * (e - e^-);
+//              d = -w^, and x^ is the state fed back (docs/derivation.md §11)
+// a_{k-1} is the input that acted over [k-1, k] (InputHistory). The estimate also
+// decides the state fed back to (32): x_k itself, or the observer's x^_k.
+#pragma once
+
+#include <cstdint>
+
+#include "repetita/firmware/joints.hpp"
+#include "repetita/firmware/table.hpp"
+
+namespace repetita::fw {
+
+template <int N>
+class DisturbanceEstimate {
+ public:
+  static constexpr int kStates = states_of(N);
+
+  void configure(const LawVariant<N>& v) { variant_ = &v; }
+
+  // x_{-1} = x_0 (paper, after eq. 36), no disturbance yet, the model of step -1.
+  void start(const float (&x)[kStates], const TableStep<N>& before) {
+    for (int i = 0; i < kStates; ++i) x_prev_[i] = x_hat_[i] = x[i];
+    for (int j = 0; j < N; ++j) d_v_[j] = 0.f;
+    remember_model(before);
+  }
+
+  // From x_k and the input that acted over [k-1, k]: the state to feed back and d
+  // (0 when the time-delay term is off).
+  template <DisturbanceEstimator E>
+  void update(const float (&x)[kStates], const float (&acted)[N], float sigma_s, bool tdc_enabled,
+              float (&x_fb)[kStates], float (&d)[N]);
+
+  // After the tick: x_k and the model of step k, for the estimate at k+1.
+  void remember(const float (&x)[kStates], const TableStep<N>& now) {
+    for (int i = 0; i < kStates; ++i) x_prev_[i] = x[i];
+    remember_model(now);
+  }
+  void remember_model(const TableStep<N>& s) {
+    for (int i = 0; i < N * N; ++i) {
+      A_lower_prev_[i] = s.A_lower[i];
+      B_lower_prev_[i] = s.B_lower[i];
+    }
+  }
+
+  template <class F>
+  void visit_loop_state(F&& f) {
+    const auto kind = static_cast<DisturbanceEstimator>(variant_ ? variant_->disturbance : 0u);
+    if (kind != DisturbanceEstimator::kObserver) f(x_prev_, kStates);
+    if (kind != DisturbanceEstimator::kPaper) f(d_v_, N);
+    if (kind == DisturbanceEstimator::kObserver) f(x_hat_, kStates);
+  }
+
+ private:
+  const LawVariant<N>* variant_ = nullptr;
+  float x_prev_[kStates] = {};  // x_{k-1} as measured
+  float x_hat_[kStates] = {};   // kObserver: estimated error state
+  float d_v_[N] = {};           // the estimate (velocity units)
+  float A_lower_prev_[N * N] = {};  // table A_lower at k-1
+  float B_lower_prev_[N * N] = {};  // table B_lower at k-1
+};
+
+}  // namespace repetita::fw

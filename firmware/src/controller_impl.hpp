@@ -1,0 +1,337 @@
+// Controller<N>: the definitions, included once per joint count by the generated
+// controller_<N>.cpp (firmware/CMakeLists.txt). See controller.hpp for the law.
+//
+// Numerics (why the code looks like this):
+// - Built with -ffp-contract=off and EIGEN_DONT_VECTORIZE (firmware/CMakeLists.txt):
+//   no fused multiply-add contraction and no SIMD reductions, so the host (x86-64 SSE)
+//   and the Cortex-M4F (VFP, which has VFMA) evaluate the same float32 operations in
+//   the same order and give bit-identical commands. Eigen's unrolled fixed-size
+//   products then follow one scalar evaluation order on both.
+// - The variants are template arguments of law(); the arithmetic of each is the same
+//   sequence of float operations it was as one function with flags, so the commands
+//   are bit-identical to it (tests/sil/data/voltage-fingerprints.txt).
+#pragma once
+
+#include <cmath>
+#include <cstddef>
+
+#include "law/current_lag.inl"
+#include "law/disturbance.inl"
+#include "law/eigen_types.hpp"
+#include "law/table_cursor.inl"
+#include "repetita/firmware/controller.hpp"
+#include "repetita/firmware/crc32.hpp"
+
+namespace repetita::fw {
+namespace detail {
+
+inline bool all_finite(const float* p, std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i)
+    if (!std::isfinite(p[i])) return false;
+  return true;
+}
+
+template <int N>
+bool valid_variant(const LawVariant<N>& v) {
+  if (v.disturbance > static_cast<std::uint32_t>(DisturbanceEstimator::kObserver)) return false;
+  if (v.current_lag > static_cast<std::uint32_t>(CurrentLag::kMeasured)) return false;
+  if (v.actuation_delay_steps > 1u) return false;
+  if (!all_finite(&v.tde_beta, 1) || !all_finite(&v.observer_gain[0][0], 3 * N) ||
+      !all_finite(v.lag_decay, N) || !all_finite(v.lag_inversion_gain, N) ||
+      !all_finite(v.R_a_ohm, N) || !all_finite(v.K_b_over_r, N))
+    return false;
+  if (v.disturbance == static_cast<std::uint32_t>(DisturbanceEstimator::kFiltered) &&
+      !(v.tde_beta > 0.f && v.tde_beta <= 1.f))
+    return false;
+  if (v.current_lag != static_cast<std::uint32_t>(CurrentLag::kNone)) {
+    for (int j = 0; j < N; ++j) {
+      if (!(v.lag_decay[j] >= 0.f && v.lag_decay[j] < 1.f) || !(v.lag_inversion_gain[j] >= 0.f) ||
+          !(v.R_a_ohm[j] > 0.f) || !(v.K_b_over_r[j] >= 0.f))
+        return false;
+    }
+  }
+  return true;
+}
+
+template <int N>
+TableError validate(const GainTable<N>& t) {
+  if (t.header == nullptr || t.steps == nullptr) return TableError::kNullPointer;
+  const TableHeader<N>& h = *t.header;
+  if (h.magic != kTableMagic) return TableError::kBadMagic;
+  if (h.format_version != kTableFormatVersion) return TableError::kBadVersion;
+  if (h.joint_count != static_cast<std::uint32_t>(N)) return TableError::kJointCountMismatch;
+  if (h.n_steps == 0u) return TableError::kZeroSteps;
+  if (h.stride == 0u || h.n_steps % h.stride != 0u) return TableError::kBadStride;
+  if (h.n_stored != h.n_steps / h.stride) return TableError::kStoredCountMismatch;
+  if (h.interpolation != static_cast<std::uint32_t>(Interpolation::kHold) &&
+      h.interpolation != static_cast<std::uint32_t>(Interpolation::kLinear))
+    return TableError::kBadInterpolation;
+  if (!std::isfinite(h.sigma_s) || !(h.sigma_s > 0.f)) return TableError::kBadSigma;
+  if (!std::isfinite(h.v_max_v) || !(h.v_max_v > 0.f)) return TableError::kBadVoltageLimit;
+  if (!valid_variant(h.law)) return TableError::kBadEstimator;
+  if (crc32(t.steps, sizeof(TableStep<N>) * h.n_stored) != h.data_crc32) return TableError::kCrcMismatch;
+  constexpr std::size_t n = static_cast<std::size_t>(N);
+  for (std::uint32_t i = 0; i < h.n_stored; ++i) {
+    const TableStep<N>& s = t.steps[i];
+    if (!all_finite(s.q_d_rad, n) || !all_finite(s.qd_d_radps, n) || !all_finite(s.K, n * 2u * n) ||
+        !all_finite(s.V_d_v, n) || !all_finite(s.pinvB_lower, n * n) || !all_finite(s.A_lower, n * n) ||
+        !all_finite(s.B_lower, n * n))
+      return TableError::kNonFiniteData;
+  }
+  return TableError::kOk;
+}
+
+}  // namespace detail
+
+template <int N>
+void table_values_at(const GainTable<N>& table, std::uint32_t phase, TableStep<N>& out) {
+  TableCursor<N> cursor;
+  cursor.attach(*table.header, table.steps);
+  cursor.step_at(phase % table.header->n_steps, out);
+}
+
+template <int N>
+typename Controller<N>::Law Controller<N>::law_for(const LawVariant<N>& v) {
+  using D = DisturbanceEstimator;
+  using L = CurrentLag;
+  // One entry per variant: [disturbance][current lag][late drive].
+  static constexpr Law kLaws[3][3][2] = {
+      {{&Controller::law<D::kPaper, L::kNone, false>, &Controller::law<D::kPaper, L::kNone, true>},
+       {&Controller::law<D::kPaper, L::kModel, false>, &Controller::law<D::kPaper, L::kModel, true>},
+       {&Controller::law<D::kPaper, L::kMeasured, false>, &Controller::law<D::kPaper, L::kMeasured, true>}},
+      {{&Controller::law<D::kFiltered, L::kNone, false>, &Controller::law<D::kFiltered, L::kNone, true>},
+       {&Controller::law<D::kFiltered, L::kModel, false>, &Controller::law<D::kFiltered, L::kModel, true>},
+       {&Controller::law<D::kFiltered, L::kMeasured, false>, &Controller::law<D::kFiltered, L::kMeasured, true>}},
+      {{&Controller::law<D::kObserver, L::kNone, false>, &Controller::law<D::kObserver, L::kNone, true>},
+       {&Controller::law<D::kObserver, L::kModel, false>, &Controller::law<D::kObserver, L::kModel, true>},
+       {&Controller::law<D::kObserver, L::kMeasured, false>, &Controller::law<D::kObserver, L::kMeasured, true>}},
+  };
+  return kLaws[v.disturbance][v.current_lag][v.actuation_delay_steps];  // validated at init()
+}
+
+template <int N>
+TableError Controller<N>::init(const GainTable<N>& table, const Settings& settings) {
+  settings_ = settings;
+  const TableError err = detail::validate(table);
+  if (err != TableError::kOk) {
+    cursor_.detach();
+    variant_ = nullptr;
+    law_ = nullptr;
+    faults_ = kFaultInvalidTable;  // replaces every other fault: nothing can run
+    return err;
+  }
+  const TableHeader<N>& h = *table.header;
+  cursor_.attach(h, table.steps);
+  variant_ = &h.law;
+  law_ = law_for(h.law);
+  sigma_s_ = h.sigma_s;
+  v_max_v_ = h.v_max_v;
+  faults_ = kFaultNone;
+  reset(0u);
+  return TableError::kOk;
+}
+
+template <int N>
+void Controller<N>::reset(std::uint32_t phase) {
+  faults_ &= kFaultInvalidTable;  // a bad table needs a good init(), not a reset
+  if (variant_ == nullptr) {
+    faults_ |= (faults_ == kFaultNone) ? kFaultNotInitialized : kFaultNone;
+    return;
+  }
+  s_ = State{};
+  s_.phase = phase % cursor_.n_steps();
+  s_.disturbance.configure(*variant_);
+  s_.current_lag.configure(*variant_);
+  s_.inputs.configure(variant_->actuation_delay_steps == 1u, static_cast<CurrentLag>(variant_->current_lag));
+}
+
+template <int N>
+void Controller<N>::enter_safe_state(std::uint32_t fault_bits) {
+  faults_ |= fault_bits;
+  s_.started = false;
+}
+
+template <int N>
+void Controller<N>::latch_fault(std::uint32_t fault_bits) {
+  enter_safe_state(fault_bits);
+}
+
+template <int N>
+Command<N> Controller<N>::safe_command() const {
+  Command<N> c{};  // every voltage and diagnostic 0
+  c.phase = s_.phase;
+  c.faults = faults_;
+  c.status = settings_.tdc_enabled ? kStatusNone : kStatusTdcOff;
+  return c;
+}
+
+template <int N>
+Command<N> Controller<N>::tick_without_measurement() {
+  enter_safe_state(kFaultFeedbackMissing);
+  return safe_command();
+}
+
+template <int N>
+std::uint32_t Controller<N>::sample_faults(const Measurement<N>& m, float measured_period_s) const {
+  std::uint32_t bad = kFaultNone;
+  if (!detail::all_finite(m.q_rad, N) || !detail::all_finite(m.qd_radps, N)) bad |= kFaultNonFiniteMeasurement;
+  if (variant_->current_lag == static_cast<std::uint32_t>(CurrentLag::kMeasured) &&
+      (!m.has_current || !detail::all_finite(m.i_a, N)))
+    bad |= kFaultCurrentMissing;
+  if (s_.started) {
+    if (m.timestamp_ns <= s_.last_timestamp_ns) bad |= kFaultStaleMeasurement;
+    if (settings_.check_deadline) {
+      if (!std::isfinite(measured_period_s) || measured_period_s < 0.f)
+        bad |= kFaultNonFinitePeriod;
+      else if (measured_period_s > sigma_s_ + settings_.deadline_tolerance_s)
+        bad |= kFaultDeadlineMissed;
+    }
+  }
+  return bad;
+}
+
+template <int N>
+Command<N> Controller<N>::tick(const Measurement<N>& m, float measured_period_s) {
+  if (faults_ != kFaultNone) return safe_command();
+  const std::uint32_t bad = sample_faults(m, measured_period_s);
+  if (bad != kFaultNone) {
+    enter_safe_state(bad);
+    return safe_command();
+  }
+  return (this->*law_)(m);
+}
+
+// One period of the law for one variant. Reads (15) -> (25) -> lag -> prediction ->
+// (32) -> (25) -> (18) -> history for (25) at k+1.
+template <int N>
+template <DisturbanceEstimator D, CurrentLag L, bool kLateDrive>
+Command<N> Controller<N>::law(const Measurement<N>& m) {
+  using T = EigenTypes<N>;
+  constexpr bool kLagInverted = L != CurrentLag::kNone;
+  const std::uint32_t k = s_.phase;
+
+  // (15) the table step at phase k and the tracking error x_k against it.
+  const typename TableCursor<N>::Bracket at_k = cursor_.bracket(k);
+  TableStep<N> now;
+  cursor_.step_at(at_k, now);
+  float x[kStates];
+  cursor_.tracking_error(at_k, m, x);
+  if (!s_.started) {
+    // x_{-1} = x_0, u_{-1} = 0; step -1 of the periodic table is phase k-1 mod N.
+    TableStep<N> before;
+    cursor_.step_at(cursor_.previous(k), before);
+    s_.disturbance.start(x, before);
+    s_.inputs.start();
+    s_.current_lag.start(m.qd_radps);
+  }
+
+  // (25) the disturbance estimate from the input that acted over [k-1, k], and the
+  // state to feed back (x_k, or the observer's x^_k).
+  float x_fb[kStates];
+  float d[N];
+  s_.disturbance.template update<D>(x, s_.inputs.template acted_input<kLateDrive>(), sigma_s_,
+                                    settings_.tdc_enabled, x_fb, d);
+
+  // The joint velocity as the estimate sees it, and the armature current now.
+  float qd_now[N];
+  for (int j = 0; j < N; ++j)
+    qd_now[j] = (D == DisturbanceEstimator::kObserver) ? now.qd_d_radps[j] - x_fb[N + j] : m.qd_radps[j];
+  float i_now[N];
+  s_.current_lag.template current_now<L>(m, s_.inputs.template acted_voltage<kLateDrive>(), qd_now, i_now);
+
+  // A late drive applies this command from k+1: feed back the one-step prediction
+  // x^_{k+1|k} = A_k x^_k + B_k (a_k - u2_k) and read the table at k+1.
+  const typename T::Vec u2_k = typename T::CMapMat(now.pinvB_lower) * typename T::CMapVec(d);
+  TableStep<N> next;
+  const TableStep<N>* command_step = &now;
+  if constexpr (kLateDrive) {
+    const typename T::Vec ev = typename T::CMapState(x_fb).template tail<N>();
+    const typename T::Vec v_next = typename T::CMapMat(now.A_lower) * ev +
+                                   typename T::CMapMat(now.B_lower) *
+                                       (typename T::CMapVec(s_.inputs.last_input()) - u2_k);
+    for (int j = 0; j < N; ++j) {
+      x_fb[j] = x_fb[j] + sigma_s_ * ev(j);
+      x_fb[N + j] = v_next(j);
+      // The current at k+1: V_{k-1} acts over [k, k+1].
+      if constexpr (kLagInverted)
+        i_now[j] = s_.current_lag.advance(j, i_now[j], s_.inputs.last_voltage()[j], qd_now[j]);
+    }
+    cursor_.step_at(cursor_.next(k), next);
+    command_step = &next;
+  }
+  const TableStep<N>& cmd = *command_step;
+
+  // (32) u1 = -K x and (25) u2 = pinv(B) d at the command's phase.
+  const typename T::Vec u1 = -(typename T::CMapGain(cmd.K) * typename T::CMapState(x_fb));
+  const typename T::Vec u2 =
+      kLateDrive ? typename T::Vec(typename T::CMapMat(cmd.pinvB_lower) * typename T::CMapVec(d)) : u2_k;
+  const typename T::Vec u = u1 + u2;
+  // A finite but absurd measurement (say q = -1.9e36 rad from a corrupted sample) or
+  // table entry overflows float32 to inf in K x or the TDC term, and inf - inf is NaN,
+  // which the clamp below would pass to the motor (NaN compares false). Found by
+  // fuzzing (tests/fuzz/regressions/gain_table/): fault and command 0 V instead.
+  if (!detail::all_finite(u.data(), N)) {
+    enter_safe_state(kFaultNonFiniteCommand);
+    return safe_command();
+  }
+
+  // (18) V = sat(V_d - u, +-v_max), through the lag inversion when the law has it.
+  Command<N> c{};
+  c.phase = k;
+  std::uint32_t status = settings_.tdc_enabled ? kStatusNone : kStatusTdcOff;
+  float u_applied[N];
+  float V_sent[N];
+  for (int j = 0; j < N; ++j) {
+    const float V_d = cmd.V_d_v[j];
+    const float V_star = V_d - u(j);  // what the current-free model asks for
+    float V_eff = 0.f;
+    float V_unclamped = V_star;
+    if constexpr (kLagInverted) {
+      V_eff = s_.current_lag.effective_voltage(j, i_now[j], qd_now[j]);
+      V_unclamped = s_.current_lag.inverted(j, V_star, V_eff);
+    }
+    float V = V_unclamped;
+    if (V > v_max_v_) V = v_max_v_;
+    if (V < -v_max_v_) V = -v_max_v_;
+    const bool clamped = V != V_unclamped;
+    // docs/design.md §2.9: the history keeps the input really applied, or the TDC term
+    // winds up; with the lag inverted, the effective voltage that V gives.
+    float V_star_applied = V;
+    if constexpr (kLagInverted) V_star_applied = s_.current_lag.realised(j, V, V_eff);
+    u_applied[j] = clamped ? V_d - V_star_applied : u(j);
+    if (clamped) status |= status_voltage_limit(j);
+    V_sent[j] = V;
+    c.V_v[j] = V;
+    c.V_d_v[j] = V_d;
+    c.u1_v[j] = u1(j);
+    c.u2_v[j] = u2(j);
+    c.e_rad[j] = x[j];
+    c.ed_radps[j] = x[N + j];
+  }
+  if (!detail::all_finite(V_sent, N)) {
+    enter_safe_state(kFaultNonFiniteCommand);
+    return safe_command();
+  }
+  c.status = status;
+  c.saturated = (status & kStatusVoltageLimitAny) != 0u;
+  c.faults = faults_;
+
+  // For (25) at k+1: x_k, the model of step k, the input really applied.
+  s_.disturbance.remember(x, now);
+  s_.inputs.push(u_applied, V_sent);
+  s_.started = true;
+  s_.last_timestamp_ns = m.timestamp_ns;
+  s_.phase = cursor_.next(k);
+  return c;
+}
+
+}  // namespace repetita::fw
+
+// Explicit instantiation of the core for joint count `n` (one object file per count).
+#define REPETITA_FW_INSTANTIATE(n)                                                              \
+  namespace repetita::fw {                                                                      \
+  template class TableCursor<n>;                                                                \
+  template class CurrentLagInversion<n>;                                                        \
+  template class Controller<n>;                                                                 \
+  template void table_values_at<n>(const GainTable<n>&, std::uint32_t, TableStep<n>&);           \
+  }
