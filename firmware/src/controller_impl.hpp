@@ -55,6 +55,7 @@ bool valid_variant(const LawVariant<N>& v) {
 
 template <int N>
 TableError validate(const GainTable<N>& t) {
+  static_assert(sizeof(TableStep<N>) == table_step_floats(N) * sizeof(float), "TableStep must be unpadded float32");
   if (t.header == nullptr || t.steps == nullptr) return TableError::kNullPointer;
   const TableHeader<N>& h = *t.header;
   if (h.magic != kTableMagic) return TableError::kBadMagic;

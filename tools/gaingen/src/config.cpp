@@ -97,11 +97,11 @@ Vec3 Trajectory::qdd(double t_s) const {
   return out;
 }
 
-const char* to_string(fw::Estimator e) {
+const char* to_string(fw::DisturbanceEstimator e) {
   switch (e) {
-    case fw::Estimator::kPaper: return "paper";
-    case fw::Estimator::kFiltered: return "filtered";
-    case fw::Estimator::kObserver: return "observer";
+    case fw::DisturbanceEstimator::kPaper: return "paper";
+    case fw::DisturbanceEstimator::kFiltered: return "filtered";
+    case fw::DisturbanceEstimator::kObserver: return "observer";
   }
   return "unknown";
 }
@@ -183,17 +183,17 @@ ControllerConfig load_controller_config(const std::string& path) {
     est.only({"tde", "tde_bandwidth_hz", "observer_bandwidth_hz", "current_lag", "actuation_delay_steps"});
     EstimatorConfig& e = cfg.estimator;
     const std::string tde = est.one_of("tde", {"paper", "filtered", "observer"});
-    e.tde = tde == "paper" ? fw::Estimator::kPaper : tde == "filtered" ? fw::Estimator::kFiltered : fw::Estimator::kObserver;
+    e.tde = tde == "paper" ? fw::DisturbanceEstimator::kPaper : tde == "filtered" ? fw::DisturbanceEstimator::kFiltered : fw::DisturbanceEstimator::kObserver;
     // Each constant belongs to one variant: given for another, it is a mistake.
-    const auto only_for = [&](const char* key, fw::Estimator owner, double* dst) {
+    const auto only_for = [&](const char* key, fw::DisturbanceEstimator owner, double* dst) {
       if (e.tde == owner) {
         *dst = est.positive(key);
       } else if (est.has(key)) {
         est.fail(key, std::string("no value unless tde = \"") + to_string(owner) + "\"", "a value");
       }
     };
-    only_for("tde_bandwidth_hz", fw::Estimator::kFiltered, &e.tde_bandwidth_hz);
-    only_for("observer_bandwidth_hz", fw::Estimator::kObserver, &e.observer_bandwidth_hz);
+    only_for("tde_bandwidth_hz", fw::DisturbanceEstimator::kFiltered, &e.tde_bandwidth_hz);
+    only_for("observer_bandwidth_hz", fw::DisturbanceEstimator::kObserver, &e.observer_bandwidth_hz);
     const std::string c = est.one_of("current_lag", {"none", "model", "measured"});
     e.current_lag = c == "none" ? fw::CurrentLag::kNone : c == "model" ? fw::CurrentLag::kModel : fw::CurrentLag::kMeasured;
     const long long d = est.integer("actuation_delay_steps");
@@ -269,10 +269,10 @@ void validate(const ControllerConfig& cfg) {
   // Discrete poles must stay inside the unit circle and be representable: below Nyquist.
   const EstimatorConfig& e = cfg.estimator;
   const double nyquist_hz = 0.5 / cfg.sigma_s;
-  if (e.tde == fw::Estimator::kFiltered && !(e.tde_bandwidth_hz > 0.0 && e.tde_bandwidth_hz < nyquist_hz)) {
+  if (e.tde == fw::DisturbanceEstimator::kFiltered && !(e.tde_bandwidth_hz > 0.0 && e.tde_bandwidth_hz < nyquist_hz)) {
     fail(cfg, "estimator.tde_bandwidth_hz", "a number in (0, " + num(nyquist_hz) + ") Hz", num(e.tde_bandwidth_hz));
   }
-  if (e.tde == fw::Estimator::kObserver && !(e.observer_bandwidth_hz > 0.0 && e.observer_bandwidth_hz < nyquist_hz)) {
+  if (e.tde == fw::DisturbanceEstimator::kObserver && !(e.observer_bandwidth_hz > 0.0 && e.observer_bandwidth_hz < nyquist_hz)) {
     fail(cfg, "estimator.observer_bandwidth_hz", "a number in (0, " + num(nyquist_hz) + ") Hz", num(e.observer_bandwidth_hz));
   }
   if (e.actuation_delay_steps != 0 && e.actuation_delay_steps != 1) {

@@ -35,9 +35,10 @@ double spectral_radius(const Mat6& m) {
 }
 
 // Fields of a TableStep as one flat float array (the struct is unpadded float32).
-constexpr int kFloats = static_cast<int>(sizeof(fw::TableStep) / sizeof(float));
-const float* flat(const fw::TableStep& s) { return reinterpret_cast<const float*>(&s); }
-float* flat(fw::TableStep& s) { return reinterpret_cast<float*>(&s); }
+constexpr int kFloats = fw::table_step_floats(kJoints);
+static_assert(sizeof(TableStep) == kFloats * sizeof(float), "TableStep must be unpadded float32");
+const float* flat(const TableStep& s) { return reinterpret_cast<const float*>(&s); }
+float* flat(TableStep& s) { return reinterpret_cast<float*>(&s); }
 
 // Observer gains [l_e, l_v, l_w] for one joint (docs/derivation.md §11.3): the model
 // e' = e + sigma ed, ed' = a_v ed + w, w' = w, position measured, correction form
@@ -58,23 +59,23 @@ Eigen::Vector3d observer_gain(double a_v, double sigma, double bandwidth_hz) {
   return phi * O.inverse() * Eigen::Vector3d(0.0, 0.0, 1.0);
 }
 
-// The header's estimator block: the configured variant and its constants, from the
+// The header's law-variant block: the configured variant and its constants, from the
 // NOMINAL model (the controller knows nothing else).
-fw::EstimatorParams estimator_params(const ControllerConfig& cfg, const std::vector<StepDetail>& full) {
+LawVariant law_variant(const ControllerConfig& cfg, const std::vector<StepDetail>& full) {
   const EstimatorConfig& e = cfg.estimator;
   const double sigma = cfg.sigma_s;
-  fw::EstimatorParams p{};
-  p.estimator = static_cast<std::uint32_t>(e.tde);
+  LawVariant p{};
+  p.disturbance = static_cast<std::uint32_t>(e.tde);
   p.current_lag = static_cast<std::uint32_t>(e.current_lag);
   p.actuation_delay_steps = static_cast<std::uint32_t>(e.actuation_delay_steps);
-  p.tde_beta = e.tde == fw::Estimator::kFiltered
+  p.tde_beta = e.tde == fw::DisturbanceEstimator::kFiltered
                    ? static_cast<float>(1.0 - std::exp(-2.0 * 3.14159265358979323846 * e.tde_bandwidth_hz * sigma))
                    : 1.f;
-  for (int j = 0; j < 3; ++j) {
+  for (int j = 0; j < kJoints; ++j) {
     const model::Motor& m = cfg.nominal.motors[static_cast<std::size_t>(j)];
-    if (e.tde == fw::Estimator::kObserver) {
+    if (e.tde == fw::DisturbanceEstimator::kObserver) {
       double a_v = 0.0;  // the velocity's own decay per step, averaged over the period
-      for (const StepDetail& s : full) a_v += s.A(3 + j, 3 + j);
+      for (const StepDetail& s : full) a_v += s.A(kJoints + j, kJoints + j);
       a_v /= static_cast<double>(full.size());
       const Eigen::Vector3d l = observer_gain(a_v, sigma, e.observer_bandwidth_hz);
       for (int i = 0; i < 3; ++i) p.observer_gain[j][i] = static_cast<float>(l(i));
@@ -88,7 +89,7 @@ fw::EstimatorParams estimator_params(const ControllerConfig& cfg, const std::vec
       const double a = std::exp(-sigma / tau);
       const double c = tau / sigma * (1.0 - a);  // mean of the current's step response over one period
       p.lag_decay[j] = static_cast<float>(a);
-      p.lag_gain[j] = static_cast<float>(c / (1.0 - c));
+      p.lag_inversion_gain[j] = static_cast<float>(c / (1.0 - c));
     }
     p.R_a_ohm[j] = static_cast<float>(m.R_a);
     p.K_b_over_r[j] = static_cast<float>(m.K_b / m.r);
@@ -104,19 +105,20 @@ const LoopStability* find_loop_check(const Diagnostics& d, double inductance_sca
   return nullptr;
 }
 
-fw::TableStep to_table_step(const StepDetail& s, double sigma_s) {
-  fw::TableStep t{};
-  put<3, 1>(t.q_d_rad, s.q_d);
-  put<3, 1>(t.qd_d_radps, s.qd_d);
-  put<3, 6>(t.K, s.K);
-  put<3, 1>(t.V_d_v, s.V_d_v);
-  put<3, 3>(t.pinvB_lower, Mat3(s.Mh / sigma_s));                // (25): pinv(B_k) = [0, Mh/sigma]
-  put<3, 3>(t.A_lower, Mat3(s.A.bottomRightCorner<3, 3>()));     // (16)
-  put<3, 3>(t.B_lower, Mat3(s.B.bottomRows<3>()));               // (16)
+TableStep to_table_step(const StepDetail& s, double sigma_s) {
+  TableStep t{};
+  constexpr int n = kJoints;
+  put<n, 1>(t.q_d_rad, s.q_d);
+  put<n, 1>(t.qd_d_radps, s.qd_d);
+  put<n, 2 * n>(t.K, s.K);
+  put<n, 1>(t.V_d_v, s.V_d_v);
+  put<n, n>(t.pinvB_lower, Mat3(s.Mh / sigma_s));                // (25): pinv(B_k) = [0, Mh/sigma]
+  put<n, n>(t.A_lower, Mat3(s.A.bottomRightCorner<n, n>()));     // (16)
+  put<n, n>(t.B_lower, Mat3(s.B.bottomRows<n>()));               // (16)
   return t;
 }
 
-fw::TableStep interpolate(const fw::TableHeader& h, const fw::TableStep* steps, int k) {
+TableStep interpolate(const TableHeader& h, const TableStep* steps, int k) {
   const int stride = static_cast<int>(h.stride);
   const int n_stored = static_cast<int>(h.n_stored);
   const int i = k / stride;
@@ -125,14 +127,14 @@ fw::TableStep interpolate(const fw::TableHeader& h, const fw::TableStep* steps, 
   const double f = static_cast<double>(r) / static_cast<double>(stride);
   const float* a = flat(steps[i]);
   const float* b = flat(steps[(i + 1) % n_stored]);
-  fw::TableStep out{};
+  TableStep out{};
   float* o = flat(out);
   for (int j = 0; j < kFloats; ++j) o[j] = static_cast<float>((1.0 - f) * a[j] + f * b[j]);
   return out;
 }
 
-std::uint32_t data_crc32(const std::vector<fw::TableStep>& steps) {
-  return fw::crc32(steps.data(), steps.size() * sizeof(fw::TableStep));
+std::uint32_t data_crc32(const std::vector<TableStep>& steps) {
+  return fw::crc32(steps.data(), steps.size() * sizeof(TableStep));
 }
 
 GeneratedTable generate(const ControllerConfig& cfg, const std::vector<double>& check_inductance_scales) {
@@ -202,9 +204,10 @@ GeneratedTable generate(const ControllerConfig& cfg, const std::vector<double>& 
   }
 
   // Stored table.
-  fw::TableHeader& h = out.header;
+  TableHeader& h = out.header;
   h.magic = fw::kTableMagic;
   h.format_version = fw::kTableFormatVersion;
+  h.joint_count = static_cast<std::uint32_t>(kJoints);
   h.n_steps = static_cast<std::uint32_t>(n);
   h.stride = static_cast<std::uint32_t>(cfg.stride);
   h.n_stored = static_cast<std::uint32_t>(n / cfg.stride);
@@ -213,7 +216,7 @@ GeneratedTable generate(const ControllerConfig& cfg, const std::vector<double>& 
   h.v_max_v = static_cast<float>(cfg.v_max_v);
   out.canonical_config = canonical_text(cfg);
   h.config_hash = fw::crc32(out.canonical_config.data(), out.canonical_config.size());
-  h.estimator = estimator_params(cfg, out.full);
+  h.law = law_variant(cfg, out.full);
   out.steps.reserve(h.n_stored);
   for (std::size_t k = 0; k < un; k += static_cast<std::size_t>(cfg.stride)) {
     out.steps.push_back(to_table_step(out.full[k], sigma));
@@ -227,7 +230,7 @@ GeneratedTable generate(const ControllerConfig& cfg, const std::vector<double>& 
       if (!std::isfinite(f[j])) {
         throw ConfigError(cfg.file + ": nominal: expected a configuration whose table fits float32, got a non-finite value at k = " +
                           std::to_string(i * static_cast<std::size_t>(cfg.stride)) + " (field " + std::to_string(j) +
-                          " of 54; check nominal.scale, lqr.Q, lqr.R and the trajectory)");
+                          " of " + std::to_string(kFloats) + "; check nominal.scale, lqr.Q, lqr.R and the trajectory)");
       }
     }
   }

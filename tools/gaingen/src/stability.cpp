@@ -16,7 +16,8 @@ namespace {
 
 using MatX = Eigen::MatrixXd;
 using VecX = Eigen::VectorXd;
-using Hist = fw::Controller::History;
+using Controller = fw::Controller<kJoints>;
+using State = Controller::State;
 
 // The plant over one period, z = [e, ed, u~] (u~ = V_d - V_eff, V_eff = R_a i + K_b qd/r
 // the voltage the current-free model sees): z' = Ad z + Bd u, u = V_d - V applied.
@@ -62,53 +63,43 @@ DiscretePlant discretise(const StepDetail& s, const model::RobotParams& nominal,
   return p;
 }
 
-// Which of tick()'s carried values are state for this variant: a value the variant
-// never writes would persist unchanged and show up as a spurious eigenvalue 1.
-struct Layout {
-  bool delay, observer, model_current;
-  int plant() const { return 9 + (delay ? 3 : 0); }
-  int size() const { return plant() + 6 + 3 + 3 + 3 + 3 + 3 + (observer ? 6 : 0) + (model_current ? 3 : 0); }
-};
-
-template <int n>
-void load(float (&dst)[n], const VecX& v, int& at) {
-  for (int i = 0; i < n; ++i) dst[i] = static_cast<float>(v(at + i));
-  at += n;
+// The controller's carried values that are state of its variant, as one vector: the
+// components name them (Controller::State::visit_loop_state), not this check.
+int loop_state_size(State& st) {
+  int n = 0;
+  st.visit_loop_state([&](float*, int count) { n += count; });
+  return n;
 }
-template <int n>
-void store(const float (&src)[n], VecX& v, int& at) {
-  for (int i = 0; i < n; ++i) v(at + i) = static_cast<double>(src[i]);
-  at += n;
+void load(State& st, const VecX& v, int at) {
+  st.visit_loop_state([&](float* values, int count) {
+    for (int i = 0; i < count; ++i) values[i] = static_cast<float>(v(at + i));
+    at += count;
+  });
 }
-
-template <class F>
-void controller_fields(const Layout& l, Hist& h, F&& f) {
-  f(h.x_prev);
-  f(h.u_prev);
-  f(h.u_prev2);
-  f(h.V_prev);
-  f(h.V_prev2);
-  f(h.d_v);
-  if (l.observer) f(h.x_hat);
-  if (l.model_current) f(h.i_hat);
+void store(State& st, VecX& v, int at) {
+  st.visit_loop_state([&](float* values, int count) {
+    for (int i = 0; i < count; ++i) v(at + i) = static_cast<double>(values[i]);
+    at += count;
+  });
 }
 
 }  // namespace
 
 std::vector<LoopStability> check_loop_stability(const GeneratedTable& table, const ControllerConfig& cfg,
                                                 const std::vector<double>& inductance_scales) {
-  const fw::EstimatorParams& est = table.header.estimator;
-  const Layout lay{est.actuation_delay_steps == 1u, est.estimator == static_cast<std::uint32_t>(fw::Estimator::kObserver),
-                   est.current_lag == static_cast<std::uint32_t>(fw::CurrentLag::kModel)};
-  fw::TableHeader unlimited = table.header;
+  const LawVariant& est = table.header.law;
+  const bool delay = est.actuation_delay_steps == 1u;
+  TableHeader unlimited = table.header;
   unlimited.v_max_v = 1e30f;  // the linear loop: no clamp
-  const fw::GainTable view{&unlimited, table.steps.data(), table.name.c_str()};
-  fw::Controller ctl;
+  const GainTable view{&unlimited, table.steps.data(), table.name.c_str()};
+  Controller ctl;
   fw::Settings settings;
   settings.check_deadline = false;
   if (ctl.init(view, settings) != fw::TableError::kOk) throw std::runtime_error(table.name + ": stability check: table rejected");
   const std::uint32_t n = table.header.n_steps;
-  const int dim = lay.size();
+  State probe = ctl.state();
+  const int plant_dim = 9 + (delay ? 3 : 0);  // [e, ed, u~] and, for a late drive, the pending u
+  const int dim = plant_dim + loop_state_size(probe);
   // The loop changes slowly along the trajectory: check at most kCheckPoints stored steps,
   // evenly spread over the period (every 200 ms of the paper's 20 s period). Each point
   // costs ~40 ticks and an eigenvalue problem; this keeps a table at ~0.1 s (Release).
@@ -121,29 +112,25 @@ std::vector<LoopStability> check_loop_stability(const GeneratedTable& table, con
     r.inductance_scale = scale;
     for (std::uint32_t k = 0; k < n; k += every) {
       const DiscretePlant plant = discretise(table.full[k], cfg.nominal, scale, cfg.sigma_s);
-      fw::TableStep now, before;
+      TableStep now, before;
       fw::table_values_at(view, k, now);
       fw::table_values_at(view, (k == 0u) ? n - 1u : k - 1u, before);
-      fw::TableStep command_phase = now;
-      if (lay.delay) fw::table_values_at(view, (k + 1u) % n, command_phase);
-      Hist base{};
-      base.phase = k;
-      base.have = true;
+      TableStep command_phase = now;
+      if (delay) fw::table_values_at(view, (k + 1u) % n, command_phase);
+      ctl.reset(k);
+      State base = ctl.state();  // configured for the table's variant
+      base.started = true;
       base.last_timestamp_ns = 1u;
-      for (int i = 0; i < 9; ++i) {
-        base.A_lower_prev[i] = before.A_lower[i];
-        base.B_lower_prev[i] = before.B_lower[i];
-      }
+      base.disturbance.remember_model(before);
 
       // One period of the loop from state s.
       const auto step = [&](const VecX& s) {
-        Hist h = base;
-        int at = lay.plant();
-        controller_fields(lay, h, [&](auto& field) { load(field, s, at); });
+        State st = base;
+        load(st, s, plant_dim);
         ctl.reset(k);
-        ctl.set_history(h);
-        fw::Measurement m{};
-        for (int j = 0; j < 3; ++j) {
+        ctl.set_state(st);
+        fw::Measurement<kJoints> m{};
+        for (int j = 0; j < kJoints; ++j) {
           m.q_rad[j] = static_cast<float>(static_cast<double>(now.q_d_rad[j]) - s(j));
           m.qd_radps[j] = static_cast<float>(static_cast<double>(now.qd_d_radps[j]) - s(3 + j));
           const double V_eff = static_cast<double>(now.V_d_v[j]) - s(6 + j);
@@ -152,17 +139,16 @@ std::vector<LoopStability> check_loop_stability(const GeneratedTable& table, con
         }
         m.has_current = true;
         m.timestamp_ns = 2u;
-        const fw::Command c = ctl.tick(m, table.header.sigma_s);
+        const fw::Command<kJoints> c = ctl.tick(m, table.header.sigma_s);
         if (c.faults != 0u) throw std::runtime_error(table.name + ": stability check: tick() faulted while probing");
         Eigen::Vector3d u_new;
         for (int j = 0; j < 3; ++j) u_new(j) = static_cast<double>(command_phase.V_d_v[j]) - static_cast<double>(c.V_v[j]);
-        const Eigen::Vector3d applied = lay.delay ? Eigen::Vector3d(s.segment<3>(9)) : u_new;
+        const Eigen::Vector3d applied = delay ? Eigen::Vector3d(s.segment<3>(9)) : u_new;
         VecX next = VecX::Zero(dim);
         next.head<9>() = plant.Ad * s.head<9>() + plant.Bd * applied;
-        if (lay.delay) next.segment<3>(9) = u_new;
-        Hist after = ctl.history();
-        at = lay.plant();
-        controller_fields(lay, after, [&](auto& field) { store(field, next, at); });
+        if (delay) next.segment<3>(9) = u_new;
+        State after = ctl.state();
+        store(after, next, plant_dim);
         return next;
       };
 

@@ -37,7 +37,7 @@ struct TableStep {
   float B_lower[N * N];          // sigma*Mh^-1: lower block of B_k, eq. (16)
 };
 // Floats in one step: the unpadded size the generator and the CRC rely on.
-constexpr int table_step_floats(int n) { return 4 * n + n * states_of(n) + 3 * n * n; }
+constexpr int table_step_floats(int n) { return 3 * n + n * states_of(n) + 3 * n * n; }
 
 enum class Interpolation : std::uint32_t { kHold = 0, kLinear = 1 };
 

@@ -23,6 +23,14 @@ using Mat36 = Eigen::Matrix<double, 3, 6>;
 
 using config::ConfigError;
 
+// The joint count of the host chain (model, generator, SIL): the paper arm's closed-form
+// model's. The firmware types are instantiated for it.
+inline constexpr int kJoints = model::kJoints;
+using TableHeader = fw::TableHeader<kJoints>;
+using TableStep = fw::TableStep<kJoints>;
+using GainTable = fw::GainTable<kJoints>;
+using LawVariant = fw::LawVariant<kJoints>;
+
 // q_d,j(t) = offset_j + amplitude_j cos(omega_j t + phase_j), with analytic derivatives.
 struct Trajectory {
   double period_s = 20.0;
@@ -42,16 +50,16 @@ enum class Riccati {
 };
 const char* to_string(Riccati r);  // "paper-forward" | "periodic"
 
-// [estimator]: the variant of the law (fw::EstimatorParams; docs/derivation.md §11).
+// [estimator]: the variant of the law (fw::LawVariant; docs/derivation.md §11).
 // Absent: the paper's law.
 struct EstimatorConfig {
-  fw::Estimator tde = fw::Estimator::kPaper;
+  fw::DisturbanceEstimator tde = fw::DisturbanceEstimator::kPaper;
   double tde_bandwidth_hz = 0.0;       // kFiltered: low-pass corner, beta = 1 - exp(-2 pi f sigma)
   double observer_bandwidth_hz = 0.0;  // kObserver: all three poles at exp(-2 pi f sigma)
   fw::CurrentLag current_lag = fw::CurrentLag::kNone;
   int actuation_delay_steps = 0;       // 1: the drives apply each command one period late
 };
-const char* to_string(fw::Estimator e);   // "paper" | "filtered" | "observer"
+const char* to_string(fw::DisturbanceEstimator e);   // "paper" | "filtered" | "observer"
 const char* to_string(fw::CurrentLag c);  // "none" | "model" | "measured"
 
 struct ControllerConfig {

@@ -60,14 +60,14 @@ struct GeneratedTable {
   std::string name;                    // config.name, e.g. "paper-95"
   double sigma_s = 0.0;                // the configured sampling period, in double (the
                                        // header stores it rounded to float32)
-  fw::TableHeader header{};            // as stored, CRC and hash filled in
-  std::vector<fw::TableStep> steps;    // header.n_stored entries, step i = k = i*stride
+  TableHeader header{};                // as stored, CRC and hash filled in
+  std::vector<TableStep> steps;        // header.n_stored entries, step i = k = i*stride
   std::vector<StepDetail> full;        // N entries, k = 0..N-1
   Diagnostics diag;
   std::string canonical_config;        // canonical_text(config); CRC32 = header.config_hash
 
-  std::size_t bytes() const { return sizeof(fw::TableHeader) + steps.size() * sizeof(fw::TableStep); }
-  fw::GainTable view() const { return {&header, steps.data(), name.c_str()}; }
+  std::size_t bytes() const { return sizeof(TableHeader) + steps.size() * sizeof(TableStep); }
+  GainTable view() const { return {&header, steps.data(), name.c_str()}; }
 };
 
 // Builds the table. Throws ConfigError on bad input, including (key "trajectory") a
@@ -82,14 +82,14 @@ GeneratedTable generate(const ControllerConfig& cfg,
 const LoopStability* find_loop_check(const Diagnostics& d, double inductance_scale);
 
 // The float32 step stored for full-resolution step k (no interpolation).
-fw::TableStep to_table_step(const StepDetail& s, double sigma_s);
+TableStep to_table_step(const StepDetail& s, double sigma_s);
 
 // The firmware's reading rule, in double: step k (0 <= k < N) from the stored steps,
 // index i = k / stride, fraction f = (k % stride) / stride, linear between stored i and
 // (i + 1) mod n_stored (the period wraps); kHold returns stored i.
-fw::TableStep interpolate(const fw::TableHeader& h, const fw::TableStep* steps, int k);
+TableStep interpolate(const TableHeader& h, const TableStep* steps, int k);
 
 // The CRC32 the header carries over the stored steps.
-std::uint32_t data_crc32(const std::vector<fw::TableStep>& steps);
+std::uint32_t data_crc32(const std::vector<TableStep>& steps);
 
 }  // namespace repetita::gaingen
