@@ -26,4 +26,11 @@ add_library(repetita_scenario scenario/src/scenario.cpp)
 target_include_directories(repetita_scenario PUBLIC scenario/include)
 target_link_libraries(repetita_scenario PUBLIC repetita::model repetita::plant)
 repetita_warnings(repetita_scenario)
+# Trace rows, run summaries and their files (trace.csv, summary.json, ...): written by
+# the SIL runner, repetita-sim and repetita-ctrl alike.
+add_library(repetita_trace trace/src/trace.cpp)
+target_include_directories(repetita_trace PUBLIC trace/include)
+target_link_libraries(repetita_trace PUBLIC Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json)
+repetita_warnings(repetita_trace)
+
 add_subdirectory(robot_sim)

@@ -12,8 +12,8 @@
 
 namespace {
 
-const repetita::sil::Run& run_case(const std::string& name) {
-  static std::map<std::string, repetita::sil::Run> cache;
+const repetita::trace::Run& run_case(const std::string& name) {
+  static std::map<std::string, repetita::trace::Run> cache;
   auto it = cache.find(name);
   if (it == cache.end()) {
     const auto sc = repetita::scenario::load_scenario(std::string(REPETITA_SOURCE_DIR) + "/gains/" + name + ".toml");
@@ -22,7 +22,7 @@ const repetita::sil::Run& run_case(const std::string& name) {
   return it->second;
 }
 
-double max_norm_from(const repetita::sil::Run& r, double t0_s) {
+double max_norm_from(const repetita::trace::Run& r, double t0_s) {
   double m = 0.0;
   for (const auto& row : r.trace) {
     if (row.t_s >= t0_s) m = std::max(m, row.e_rad.norm());
@@ -80,8 +80,8 @@ TEST_CASE("sil: the run is deterministic and the summary matches its trace", "[s
     REQUIRE(again.trace[i].V_v == r.trace[i].V_v);
     REQUIRE(again.trace[i].q_rad == r.trace[i].q_rad);
   }
-  repetita::sil::Summary s;
-  repetita::sil::summarize(r.trace, s);
+  repetita::trace::Summary s;
+  repetita::trace::summarize(r.trace, s);
   CHECK(s.max_abs_error_rad == r.summary.max_abs_error_rad);
   CHECK(r.trace.size() == 40001u);
 }

@@ -16,8 +16,8 @@ namespace {
 const std::string kGains = std::string(REPETITA_SOURCE_DIR) + "/gains/";
 
 // One run per (scenario, controller), shared by the checks.
-const repetita::sil::Run& run_case(const std::string& scenario, const std::string& controller = {}) {
-  static std::map<std::string, repetita::sil::Run> cache;
+const repetita::trace::Run& run_case(const std::string& scenario, const std::string& controller = {}) {
+  static std::map<std::string, repetita::trace::Run> cache;
   const std::string key = scenario + "|" + controller;
   auto it = cache.find(key);
   if (it == cache.end()) {

@@ -2,8 +2,7 @@
 add_library(repetita_sil src/sil.cpp)
 target_include_directories(repetita_sil PUBLIC include)
 target_link_libraries(repetita_sil
-  PUBLIC repetita_firmware repetita_gaingen repetita_scenario repetita_plant
-  PRIVATE nlohmann_json::nlohmann_json)
+  PUBLIC repetita_firmware repetita_gaingen repetita_scenario repetita_plant repetita_trace)
 repetita_warnings(repetita_sil)
 
 add_executable(repetita-sil src/main.cpp)

@@ -19,7 +19,7 @@
 #include "repetita/can/socketcan.hpp"
 #include "repetita/ctrl/can_board.hpp"
 #include "repetita/firmware/loop.hpp"
-#include "repetita/sil/sil.hpp"
+#include "repetita/trace/trace.hpp"
 #include "repetita/tables/paper_70.hpp"
 #include "repetita/tables/paper_95.hpp"
 #include "repetita/tables/real_70.hpp"
@@ -146,7 +146,7 @@ std::string fault_names(std::uint32_t w) {
 
 // Everything after the table is chosen: runs the ticks on `board` and records.
 struct Recorder {
-  std::vector<repetita::sil::TraceRow> trace;
+  std::vector<repetita::trace::TraceRow> trace;
   double first_fault_t_s = -1.0;
 };
 
@@ -294,7 +294,7 @@ int main(int argc, char** argv) {
       }
       if (realtime && w_done > rt_env.next_deadline_ns()) ++missed;
 
-      repetita::sil::TraceRow row{};
+      repetita::trace::TraceRow row{};
       row.t_s = static_cast<double>(k) * sigma_s;
       fw::table_values_at(*table, r.command.phase, step);
       for (int j = 0; j < 3; ++j) {
@@ -338,7 +338,7 @@ int main(int argc, char** argv) {
     send_nmt(can::NmtCommandSpecifier::kStop);
     send_heartbeat(can::NmtState::kStopped);
 
-    repetita::sil::Summary sm;
+    repetita::trace::Summary sm;
     sm.scenario = "controller-view";
     sm.controller = table->name;
     sm.riccati = "compiled";
@@ -350,9 +350,9 @@ int main(int argc, char** argv) {
     sm.v_max_v = static_cast<double>(table->header->v_max_v);  // summarize() counts the saturated ticks
     sm.faults = ctl.faults();
     sm.first_fault_t_s = rec.first_fault_t_s;
-    repetita::sil::summarize(rec.trace, sm);
-    repetita::sil::write_summary_json(sm, out_dir + "/summary.json");
-    repetita::sil::write_trace_csv(rec.trace, out_dir + "/trace.csv");
+    repetita::trace::summarize(rec.trace, sm);
+    repetita::trace::write_summary_json(sm, out_dir + "/summary.json");
+    repetita::trace::write_trace_csv(rec.trace, out_dir + "/trace.csv");
 
     const auto& c = realtime ? rt_board.counters() : lock_board.counters();
     const auto& bs = bus->stats();

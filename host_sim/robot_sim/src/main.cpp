@@ -137,8 +137,8 @@ int main(int argc, char** argv) {
     if (status == 0 && (g_signal != 0 || end == rs::End::kControllerLost)) status = 3;
 
     const auto run = sim.finish();
-    repetita::sil::write_trace_csv(run.trace, out_dir + "/trace.csv");
-    repetita::sil::write_summary_json(run.summary, out_dir + "/summary.json");
+    repetita::trace::write_trace_csv(run.trace, out_dir + "/trace.csv");
+    repetita::trace::write_summary_json(run.summary, out_dir + "/summary.json");
     const auto& c = sim.counters();
     const auto& bs = bus->stats();
     nlohmann::json j;

@@ -15,7 +15,7 @@
 namespace repetita::robot_sim {
 
 namespace can = repetita::can;
-using sil::Vec3;
+using trace::Vec3;
 
 const char* end_name(End e) {
   switch (e) {
@@ -342,11 +342,11 @@ struct RobotSim::Impl {
     return t;
   }
 
-  sil::Run finish() {
+  trace::Run finish() {
     record_pending();
-    sil::Run out;
+    trace::Run out;
     out.trace = std::move(trace);
-    sil::Summary& s = out.summary;
+    trace::Summary& s = out.summary;
     s.scenario = sc.name;
     s.controller = table_name;
     s.riccati = riccati;
@@ -358,7 +358,7 @@ struct RobotSim::Impl {
     s.v_max_v = v_max_v;
     s.faults = controller_faults;
     s.first_fault_t_s = first_fault_t_s;
-    sil::summarize(out.trace, s);
+    trace::summarize(out.trace, s);
     return out;
   }
 
@@ -386,8 +386,8 @@ struct RobotSim::Impl {
   bool have_sample = false;
   bool synced = false;  // a first SYNC was seen (tick 0)
   bool saw_controller_operational = false;
-  sil::TraceRow pending{};
-  std::vector<sil::TraceRow> trace;
+  trace::TraceRow pending{};
+  std::vector<trace::TraceRow> trace;
   unsigned controller_faults = 0;
   double first_fault_t_s = -1.0;
   End result = End::kRunning;
@@ -439,7 +439,7 @@ std::uint64_t RobotSim::next_deadline_ns() const { return p_->next_deadline(); }
 End RobotSim::end() const { return p_->result; }
 const Counters& RobotSim::counters() const { return p_->c; }
 long long RobotSim::ticks() const { return p_->k; }
-sil::Run RobotSim::finish() { return p_->finish(); }
+trace::Run RobotSim::finish() { return p_->finish(); }
 const std::string& RobotSim::events() const { return p_->events; }
 
 }  // namespace repetita::robot_sim

@@ -12,7 +12,7 @@
 
 namespace repetita::sil {
 
-Run run_codec_loopback(const scenario::Scenario& sc, const gaingen::GeneratedTable& table, double duration_s) {
+trace::Run run_codec_loopback(const scenario::Scenario& sc, const gaingen::GeneratedTable& table, double duration_s) {
   const double sigma_s = table.sigma_s;
   const double dur = duration_s < 0 ? sc.duration_s : duration_s;
   const double ticks_d = dur / sigma_s;
@@ -69,7 +69,7 @@ Run run_codec_loopback(const scenario::Scenario& sc, const gaingen::GeneratedTab
     if (r.command.faults != 0 && first_fault_t_s < 0) first_fault_t_s = static_cast<double>(k) * sigma_s;
   }
   send_nmt(can::NmtCommandSpecifier::kStop);
-  Run out = sim.finish();
+  trace::Run out = sim.finish();
   if (ctrl_port.dropped() != 0 || drive_port.dropped() != 0) {
     throw std::runtime_error("codec loopback: a loopback queue overflowed");
   }

@@ -70,16 +70,16 @@ int main(int argc, char** argv) {
                    ec.message().c_str());
       return 2;
     }
-    repetita::sil::write_trace_csv(result.trace, out_dir + "/trace.csv");
-    repetita::sil::write_summary_json(result.summary, out_dir + "/summary.json");
-    if (!measurements.empty()) repetita::sil::write_measurements_csv(result.trace, measurements);
+    repetita::trace::write_trace_csv(result.trace, out_dir + "/trace.csv");
+    repetita::trace::write_summary_json(result.summary, out_dir + "/summary.json");
+    if (!measurements.empty()) repetita::trace::write_measurements_csv(result.trace, measurements);
     if (!seeds.empty()) {
-      std::vector<repetita::sil::Summary> per_seed{result.summary};
+      std::vector<repetita::trace::Summary> per_seed{result.summary};
       for (std::size_t i = 1; i < seeds.size(); ++i) {
         sc.disturbance_seed = static_cast<std::uint64_t>(seeds[i]);
         per_seed.push_back(repetita::sil::run(sc, table).summary);
       }
-      repetita::sil::write_summaries_json(per_seed, seeds, out_dir + "/seeds.json");
+      repetita::trace::write_summaries_json(per_seed, seeds, out_dir + "/seeds.json");
     }
     const auto& s = result.summary;
     std::printf("%s: max|e| = [%.3g, %.3g, %.3g] rad, |e(end)| = %.3g rad, max|V| = [%.3g, %.3g, %.3g] V, faults %u\n",

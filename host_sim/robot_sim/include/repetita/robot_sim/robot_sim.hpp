@@ -25,7 +25,7 @@
 #include "repetita/hal/can_frame.hpp"
 #include "repetita/hal/status.hpp"
 #include "repetita/scenario/scenario.hpp"
-#include "repetita/sil/sil.hpp"
+#include "repetita/trace/trace.hpp"
 
 #include <cstdint>
 #include <functional>
@@ -101,7 +101,7 @@ class RobotSim {
   // Closes the last period and returns the plant truth (trace rows 0..ticks-1, the
   // summary with the same keys and rules as SIL). Call once, after end() != kRunning
   // or when the caller gives up.
-  sil::Run finish();
+  trace::Run finish();
 
   // One line per watchdog trip / EMCY / NMT event, for the run's events log.
   const std::string& events() const;

@@ -12,6 +12,6 @@ namespace repetita::sil {
 
 // Runs sc for `duration_s` (< 0: the scenario's duration). The trace and summary are
 // the plant's truth as repetita-sim records it; summary.faults is the controller's.
-Run run_codec_loopback(const scenario::Scenario& sc, const gaingen::GeneratedTable& table, double duration_s = -1.0);
+trace::Run run_codec_loopback(const scenario::Scenario& sc, const gaingen::GeneratedTable& table, double duration_s = -1.0);
 
 }  // namespace repetita::sil

@@ -8,6 +8,7 @@
 #include "repetita/firmware/controller.hpp"
 #include "repetita/gaingen/generate.hpp"
 #include "repetita/scenario/scenario.hpp"
+#include "repetita/trace/trace.hpp"
 
 #include <Eigen/Core>
 
@@ -18,47 +19,6 @@ namespace repetita::sil {
 
 using Vec3 = Eigen::Vector3d;
 
-// One control period as recorded in trace.csv (SI units; e = q_d - q of the TRUE
-// plant state, ed = qd_d - qd, both in double against the exact trajectory).
-struct TraceRow {
-  double t_s;
-  Vec3 q_d_rad, q_rad, e_rad, ed_radps, V_v, xi_v, u1_v, u2_v;
-  // What the controller read this tick (its float32 values): the PIL replay input.
-  Vec3 meas_q_rad = Vec3::Zero(), meas_qd_radps = Vec3::Zero();
-};
-
-struct Summary {
-  std::string scenario;
-  std::string controller;  // table name, e.g. "paper-95"
-  std::string riccati;
-  int stride = 1;
-  bool tdc = true;
-  double sigma_s = 0.0;
-  double duration_s = 0.0;
-  Vec3 max_abs_error_rad = Vec3::Zero();
-  Vec3 max_abs_error_after_5s_rad = Vec3::Zero();
-  double final_error_norm_rad = 0.0;
-  Vec3 max_abs_voltage_v = Vec3::Zero();
-  // Ticks with some |V| at the limit, all and from 5 s on (a limit cycle, not the
-  // start-up transient). Counted by summarize() from the trace against v_max_v.
-  long long saturated_ticks = 0;
-  long long saturated_ticks_after_5s = 0;
-  double v_max_v = 0.0;  // the table's voltage limit (set by the runner before summarize)
-  // Time from which ||e|| stays below 1e-3 rad to the end (0: always below; the
-  // duration: never settles). The set-point cases' "error vanishes" figure.
-  double settle_1e3_s = 0.0;
-  // Voltage chatter: rms over ticks and joints of V_k - V_{k-1}.
-  double rms_dV_v = 0.0;
-  unsigned faults = 0;            // latched fault word at the end (0 = none)
-  double first_fault_t_s = -1.0;  // -1: never
-  long long ticks = 0;
-};
-
-struct Run {
-  Summary summary;
-  std::vector<TraceRow> trace;
-};
-
 // The table a scenario uses: its controller configuration (or `controller_override`
 // when not empty) generated in memory by the gain generator, the same bytes the build
 // emits for the firmware.
@@ -67,20 +27,6 @@ gaingen::GeneratedTable scenario_table(const scenario::Scenario& sc,
 
 // Runs the scenario for its duration: ticks k = 0 .. duration/sigma; the last row is
 // the state at t = duration. Throws ConfigError / std::runtime_error on bad input.
-Run run(const scenario::Scenario& sc, const gaingen::GeneratedTable& table);
-
-// Output files of a run directory (shared by repetita-sil and the CAN runners).
-void write_summary_json(const Summary& s, const std::string& path);
-// Several runs' summaries (one per disturbance seed), as a JSON array of
-// {"seed": n, "summary": {...as write_summary_json...}}.
-void write_summaries_json(const std::vector<Summary>& s, const std::vector<long long>& seeds, const std::string& path);
-void write_trace_csv(const std::vector<TraceRow>& trace, const std::string& path);
-
-// The measurements the controller read, as the PIL replay reads them (tools/pil):
-// CSV t_s, q0..q2 [rad], qd0..qd2 [rad/s], float32 values printed exactly (%.9g).
-void write_measurements_csv(const std::vector<TraceRow>& trace, const std::string& path);
-
-// Summary statistics over a trace (the rule every runner uses).
-void summarize(const std::vector<TraceRow>& trace, Summary& s);
+trace::Run run(const scenario::Scenario& sc, const gaingen::GeneratedTable& table);
 
 }  // namespace repetita::sil
