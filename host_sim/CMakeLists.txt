@@ -26,6 +26,13 @@ add_library(repetita_scenario scenario/src/scenario.cpp)
 target_include_directories(repetita_scenario PUBLIC scenario/include)
 target_link_libraries(repetita_scenario PUBLIC repetita::model repetita::plant)
 repetita_warnings(repetita_scenario)
+# The desired trajectory of a controller configuration ([trajectory]): the gain
+# generator builds the table along it, the robot-sim measures the truth error against it.
+add_library(repetita_trajectory trajectory/src/trajectory.cpp)
+target_include_directories(repetita_trajectory PUBLIC trajectory/include)
+target_link_libraries(repetita_trajectory PUBLIC repetita::model Eigen3::Eigen)
+repetita_warnings(repetita_trajectory)
+
 # Trace rows, run summaries and their files (trace.csv, summary.json, ...): written by
 # the SIL runner, repetita-sim and repetita-ctrl alike.
 add_library(repetita_trace trace/src/trace.cpp)

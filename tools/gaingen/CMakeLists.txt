@@ -10,7 +10,7 @@ add_library(repetita_gaingen
 add_library(repetita::gaingen ALIAS repetita_gaingen)
 target_include_directories(repetita_gaingen PUBLIC include)
 target_link_libraries(repetita_gaingen
-  PUBLIC repetita::model repetita_firmware_headers Eigen3::Eigen
+  PUBLIC repetita::model repetita_trajectory repetita_firmware_headers Eigen3::Eigen
   PRIVATE repetita_firmware nlohmann_json::nlohmann_json)
 repetita_warnings(repetita_gaingen)
 # The generator is a build tool that runs at every table rebuild: compile it optimised

@@ -11,8 +11,6 @@ namespace repetita::gaingen {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
 std::string num(double v) {
   char buf[40];
   std::snprintf(buf, sizeof buf, "%.10g", v);
@@ -68,34 +66,10 @@ Eigen::Matrix<double, n, n> read_weight(const config::Fields& f, const toml::tab
   return m;
 }
 
-Vec3 vec3_or(const config::Fields& f, const char* key, const Vec3& dflt) {
-  return f.has(key) ? f.vec3(key) : dflt;
-}
-
 // Which key a weight came from, for messages.
 std::string weight_key(const std::string& table_key) { return "lqr." + table_key; }
 
 }  // namespace
-
-Vec3 Trajectory::q(double t_s) const {
-  Vec3 out;
-  for (int j = 0; j < 3; ++j) out(j) = offset_rad(j) + amplitude_rad(j) * std::cos(omega_radps(j) * t_s + phase_rad(j));
-  return out;
-}
-
-Vec3 Trajectory::qd(double t_s) const {
-  Vec3 out;
-  for (int j = 0; j < 3; ++j) out(j) = -amplitude_rad(j) * omega_radps(j) * std::sin(omega_radps(j) * t_s + phase_rad(j));
-  return out;
-}
-
-Vec3 Trajectory::qdd(double t_s) const {
-  Vec3 out;
-  for (int j = 0; j < 3; ++j) {
-    out(j) = -amplitude_rad(j) * omega_radps(j) * omega_radps(j) * std::cos(omega_radps(j) * t_s + phase_rad(j));
-  }
-  return out;
-}
 
 const char* to_string(fw::Estimator e) {
   switch (e) {
@@ -143,15 +117,7 @@ ControllerConfig load_controller_config(const std::string& path) {
   }
   cfg.nominal_scale = nominal.positive("scale");
 
-  const config::Fields traj = top.table("trajectory");
-  traj.only({"period_s", "offset_rad", "amplitude_rad", "omega_radps", "phase_rad"});
-  cfg.trajectory.period_s = traj.positive("period_s");
-  // Defaults: the paper's q_d = cos(0.1 pi t) on every joint, eq. (41).
-  const Trajectory paper;
-  cfg.trajectory.offset_rad = vec3_or(traj, "offset_rad", paper.offset_rad);
-  cfg.trajectory.amplitude_rad = vec3_or(traj, "amplitude_rad", paper.amplitude_rad);
-  cfg.trajectory.omega_radps = vec3_or(traj, "omega_radps", paper.omega_radps);
-  cfg.trajectory.phase_rad = vec3_or(traj, "phase_rad", paper.phase_rad);
+  cfg.trajectory = trajectory::read(top);
 
   cfg.sigma_s = top.positive("sigma_s");
   cfg.v_max_v = top.positive("v_max_v");
@@ -209,32 +175,7 @@ ControllerConfig load_controller_config(const std::string& path) {
 void validate(const ControllerConfig& cfg) {
   if (!(cfg.sigma_s > 0.0) || !std::isfinite(cfg.sigma_s)) fail(cfg, "sigma_s", "a number > 0", num(cfg.sigma_s));
   if (!(cfg.v_max_v > 0.0) || !std::isfinite(cfg.v_max_v)) fail(cfg, "v_max_v", "a number > 0", num(cfg.v_max_v));
-  const Trajectory& tr = cfg.trajectory;
-  if (!(tr.period_s > 0.0) || !std::isfinite(tr.period_s)) {
-    fail(cfg, "trajectory.period_s", "a number > 0", num(tr.period_s));
-  }
-
-  // Period a whole number of sampling periods (DESIGN item 4), within 1e-9 relative.
-  const double steps = tr.period_s / cfg.sigma_s;
-  const double n = std::round(steps);
-  if (n < 2.0 || std::abs(steps - n) > 1e-9 * n) {
-    fail(cfg, "trajectory.period_s",
-         "a whole number (>= 2) of sigma_s = " + num(cfg.sigma_s) + " s", num(tr.period_s) + " s = " + num(steps) + " steps");
-  }
-  if (n > 10'000'000.0) fail(cfg, "trajectory.period_s", "at most 1e7 steps of sigma_s", num(n) + " steps");
-
-  // The trajectory must repeat with period_s: omega_j T / (2 pi) whole (any omega if
-  // the amplitude is 0).
-  for (int j = 0; j < 3; ++j) {
-    if (tr.amplitude_rad(j) == 0.0) continue;
-    const double cycles = tr.omega_radps(j) * tr.period_s / (2.0 * kPi);
-    const double c = std::round(cycles);
-    if (!std::isfinite(cycles) || std::abs(cycles - c) > 1e-9 * std::max(1.0, std::abs(c))) {
-      fail(cfg, "trajectory.omega_radps",
-           "omega[" + std::to_string(j) + "] * period_s / (2 pi) a whole number (the trajectory must repeat every period_s)",
-           num(tr.omega_radps(j)) + " rad/s (" + num(cycles) + " cycles per period)");
-    }
-  }
+  trajectory::validate(cfg.trajectory, cfg.sigma_s, cfg.file);
 
   // Q symmetric positive semi-definite, R symmetric positive definite.
   auto sym_check = [&](const auto& m, const std::string& key) {
@@ -260,7 +201,7 @@ void validate(const ControllerConfig& cfg) {
   if (!(cfg.periodicity_tol > 0.0)) fail(cfg, "lqr.periodicity_tol", "a number > 0", num(cfg.periodicity_tol));
   if (cfg.max_periods < 2) fail(cfg, "lqr.max_periods", "an integer >= 2", std::to_string(cfg.max_periods));
 
-  const int n_steps = static_cast<int>(n);
+  const int n_steps = cfg.n_steps();
   if (cfg.stride < 1 || n_steps % cfg.stride != 0) {
     fail(cfg, "table.stride", "a divisor of n_steps = " + std::to_string(n_steps), std::to_string(cfg.stride));
   }

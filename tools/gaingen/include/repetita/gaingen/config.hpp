@@ -7,6 +7,7 @@
 #include "repetita/firmware/table.hpp"
 #include "repetita/model/robot.hpp"
 #include "repetita/model/toml_fields.hpp"
+#include "repetita/trajectory/trajectory.hpp"
 
 #include <Eigen/Core>
 
@@ -23,18 +24,7 @@ using Mat36 = Eigen::Matrix<double, 3, 6>;
 
 using config::ConfigError;
 
-// q_d,j(t) = offset_j + amplitude_j cos(omega_j t + phase_j), with analytic derivatives.
-struct Trajectory {
-  double period_s = 20.0;
-  Vec3 offset_rad = Vec3::Zero();
-  Vec3 amplitude_rad = Vec3::Ones();
-  Vec3 omega_radps = Vec3::Constant(0.1 * 3.14159265358979323846);  // eq. (41)
-  Vec3 phase_rad = Vec3::Zero();
-
-  Vec3 q(double t_s) const;
-  Vec3 qd(double t_s) const;
-  Vec3 qdd(double t_s) const;
-};
+using Trajectory = trajectory::Trajectory;  // [trajectory], host_sim/trajectory
 
 enum class Riccati {
   kPaperForward,  // eqs. (34)-(35) as printed: forward in k from p_{-1} = 0
