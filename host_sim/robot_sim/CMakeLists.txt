@@ -3,7 +3,7 @@
 # and the repetita-sim process on SocketCAN.
 add_library(repetita_robot_sim src/robot_sim.cpp)
 target_include_directories(repetita_robot_sim PUBLIC include)
-target_link_libraries(repetita_robot_sim PUBLIC repetita_sil repetita_trace repetita_can_codec repetita_plant repetita_scenario)
+target_link_libraries(repetita_robot_sim PUBLIC repetita_trace repetita_trajectory repetita_can_codec repetita_plant repetita_scenario)
 repetita_warnings(repetita_robot_sim)
 
 if(CMAKE_SYSTEM_NAME STREQUAL "Linux")

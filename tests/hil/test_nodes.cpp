@@ -28,6 +28,7 @@ const std::string kSim2 = std::string(REPETITA_SOURCE_DIR) + "/gains/sim2.toml";
 struct Fixture {
   repetita::scenario::Scenario sc = repetita::scenario::load_scenario(kSim2);
   repetita::gaingen::GeneratedTable table = repetita::sil::scenario_table(sc);
+  rs::ControllerInfo info = repetita::sil::controller_info(table);
 };
 Fixture& fixture() {
   static Fixture f;  // the table takes a moment to generate: once per test binary
@@ -63,7 +64,7 @@ TEST_CASE("drives answer SYNC only when operational, apply current commands once
   std::vector<hal::CanFrame> out;
   rs::Options opt;
   opt.watchdog_s = 0.01;
-  rs::RobotSim sim(fx.sc, fx.table, opt, [&](const hal::CanFrame& f) {
+  rs::RobotSim sim(fx.sc, fx.info, opt, [&](const hal::CanFrame& f) {
     out.push_back(f);
     return hal::Status::kOk;
   });
@@ -106,7 +107,7 @@ TEST_CASE("drive watchdog: no valid command for watchdog_s -> 0 V, EMCY 0x8250, 
   rs::Options opt;
   opt.watchdog_s = 0.05;
   opt.idle_exit_s = 0.2;
-  rs::RobotSim sim(fx.sc, fx.table, opt, [&](const hal::CanFrame& f) {
+  rs::RobotSim sim(fx.sc, fx.info, opt, [&](const hal::CanFrame& f) {
     out.push_back(f);
     return hal::Status::kOk;
   });
@@ -151,7 +152,7 @@ TEST_CASE("controller board: stale and repeated feedback are counted, missing fe
   rs::Options opt;
   opt.inject_every = 1;  // every tick drive 1 also sends a stale and a repeated feedback
   std::uint64_t now = 0;
-  rs::RobotSim sim(fx.sc, fx.table, opt, [&](const hal::CanFrame& f) { return dport.send(f); });
+  rs::RobotSim sim(fx.sc, fx.info, opt, [&](const hal::CanFrame& f) { return dport.send(f); });
   std::vector<hal::CanFrame> commands_after_death;
   auto pump = [&] {
     hal::CanFrame f{};
@@ -219,18 +220,20 @@ TEST_CASE("codec-loopback SIL stays within the protocol's quantisation of the pl
   CHECK(codec.summary.faults == 0u);
 }
 
-TEST_CASE("trajectory_table: the trajectory and header fields repetita-sim reads, as generate() makes them") {
+TEST_CASE("load_controller_info: the trajectory and header fields repetita-sim reads, as generate() makes them") {
   auto& fx = fixture();
-  const auto t = rs::trajectory_table(repetita::gaingen::load_controller_config(fx.sc.controller_config));
+  const rs::ControllerInfo t = rs::load_controller_info(fx.sc.controller_config);
   CHECK(t.name == fx.table.name);
   CHECK(t.sigma_s == fx.table.sigma_s);
-  CHECK(t.header.v_max_v == fx.table.header.v_max_v);
-  CHECK(t.header.stride == fx.table.header.stride);
-  CHECK(t.diag.riccati == fx.table.diag.riccati);
-  REQUIRE(t.full.size() == fx.table.full.size());
+  CHECK(t.v_max_v == static_cast<double>(fx.table.header.v_max_v));
+  CHECK(t.stride == static_cast<int>(fx.table.header.stride));
+  CHECK(t.riccati == fx.table.diag.riccati);
+  const int n = repetita::trajectory::n_steps(t.trajectory, t.sigma_s);
+  REQUIRE(static_cast<std::size_t>(n) == fx.table.full.size());
   bool same = true;
-  for (std::size_t k = 0; k < t.full.size(); ++k) {
-    same = same && t.full[k].q_d == fx.table.full[k].q_d && t.full[k].qd_d == fx.table.full[k].qd_d;
+  for (int k = 0; k < n; ++k) {
+    const auto& d = fx.table.full[static_cast<std::size_t>(k)];
+    same = same && t.trajectory.q(k * t.sigma_s) == d.q_d && t.trajectory.qd(k * t.sigma_s) == d.qd_d;
   }
   CHECK(same);  // bit-identical: the sim's truth error is the SIL one
 }
@@ -246,7 +249,7 @@ TEST_CASE("babble: drives boot and the loop runs under a flood of unknown-id fra
   auto& babbler = bus.port(2);
   rs::Options opt;
   std::uint64_t now = 0;
-  rs::RobotSim sim(fx.sc, fx.table, opt, [&](const hal::CanFrame& f) { return dport.send(f); });
+  rs::RobotSim sim(fx.sc, fx.info, opt, [&](const hal::CanFrame& f) { return dport.send(f); });
   hal::CanFrame babble{};
   babble.id = 0x7E5;
   babble.len = 8;
@@ -316,7 +319,7 @@ TEST_CASE("real time: a long gap between SYNCs (controller restart) keeps the pl
   rs::Options opt;
   opt.realtime = true;
   opt.watchdog_s = 5.0;  // the drives hold the last command through the gap
-  rs::RobotSim sim(fx.sc, fx.table, opt, [&](const hal::CanFrame& f) {
+  rs::RobotSim sim(fx.sc, fx.info, opt, [&](const hal::CanFrame& f) {
     out.push_back(f);
     return hal::Status::kOk;
   });

@@ -14,6 +14,6 @@ repetita_warnings(repetita-sil)
 # the robot-sim's drives over an in-process LoopbackBus (no OS, no bus).
 add_library(repetita_sil_codec src/codec_loopback.cpp)
 target_include_directories(repetita_sil_codec PUBLIC include)
-target_link_libraries(repetita_sil_codec PUBLIC repetita_sil PRIVATE repetita_robot_sim repetita_ctrl_board)
+target_link_libraries(repetita_sil_codec PUBLIC repetita_sil repetita_robot_sim PRIVATE repetita_ctrl_board)
 repetita_warnings(repetita_sil_codec)
 target_link_libraries(repetita-sil PRIVATE repetita_sil_codec)

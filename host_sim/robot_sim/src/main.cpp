@@ -66,12 +66,11 @@ int main(int argc, char** argv) {
 
   try {
     const auto sc = repetita::scenario::load_scenario(scenario_path);
-    // The trajectory only, not the whole gain table (see trajectory_table): start-up in
+    // The trajectory only, not the whole gain table (see ControllerInfo): start-up in
     // a loaded UML guest is what a babbling node delayed past the controller's wait.
-    const auto table = rs::trajectory_table(
-        repetita::gaingen::load_controller_config(controller.empty() ? sc.controller_config : controller));
+    const auto info = rs::load_controller_info(controller.empty() ? sc.controller_config : controller);
     if (duration_s >= 0) {
-      opt.max_ticks = std::llround(duration_s / table.sigma_s) + 1;
+      opt.max_ticks = std::llround(duration_s / info.sigma_s) + 1;
     }
     std::error_code ec;
     std::filesystem::create_directories(out_dir, ec);
@@ -104,7 +103,7 @@ int main(int argc, char** argv) {
     // vDSO there), so the loop reuses the transport's receive times instead of reading
     // the clocks again: frames sent in answer to a frame are logged at its kernel time.
     std::uint64_t answer_realtime_ns = 0;
-    rs::RobotSim sim(sc, table, opt, [&](const repetita::hal::CanFrame& f) {
+    rs::RobotSim sim(sc, info, opt, [&](const repetita::hal::CanFrame& f) {
       const auto st = bus->send(f);
       if (st == repetita::hal::Status::kOk && log) {
         log_frame(answer_realtime_ns != 0 ? answer_realtime_ns : realtime_now_ns(), f);

@@ -8,6 +8,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <limits>
 #include <stdexcept>
 #include <vector>
@@ -43,22 +44,24 @@ struct Drive {
 }  // namespace
 
 struct RobotSim::Impl {
-  Impl(const scenario::Scenario& s, const gaingen::GeneratedTable& table, Options o, SendFn fn)
+  Impl(const scenario::Scenario& s, const ControllerInfo& ctl, Options o, SendFn fn)
       : sc(s),
         opt(o),
         send(std::move(fn)),
-        sigma_s(table.sigma_s),
-        v_max_v(static_cast<double>(table.header.v_max_v)),
+        sigma_s(ctl.sigma_s),
+        v_max_v(ctl.v_max_v),
         meas(s.measurement),
         dist(s.disturbance_seed, s.disturbance_amplitude_v, s.disturbance_hold_s) {
-    table_name = table.name;
-    riccati = table.diag.riccati;
-    stride = static_cast<int>(table.header.stride);
-    q_d.reserve(table.full.size());
-    qd_d.reserve(table.full.size());
-    for (const auto& d : table.full) {
-      q_d.push_back(d.q_d);
-      qd_d.push_back(d.qd_d);
+    table_name = ctl.name;
+    riccati = ctl.riccati;
+    stride = ctl.stride;
+    const int n = trajectory::n_steps(ctl.trajectory, ctl.sigma_s);
+    q_d.reserve(static_cast<std::size_t>(n));
+    qd_d.reserve(static_cast<std::size_t>(n));
+    for (int i = 0; i < n; ++i) {
+      const double t_s = i * ctl.sigma_s;  // as the gain generator: t = k sigma
+      q_d.push_back(ctl.trajectory.q(t_s));
+      qd_d.push_back(ctl.trajectory.qd(t_s));
     }
     const model::RobotParams truth = model::load_robot(sc.true_robot).nominal(sc.true_scale);
     const Vec3 q0 = sc.start_on_trajectory ? q_d.front() : sc.q0_rad;
@@ -395,29 +398,23 @@ struct RobotSim::Impl {
   std::string events;
 };
 
-gaingen::GeneratedTable trajectory_table(const gaingen::ControllerConfig& cfg) {
-  gaingen::validate(cfg);
-  gaingen::GeneratedTable out;
-  out.name = cfg.name;
-  out.sigma_s = cfg.sigma_s;
-  const int n = cfg.n_steps();
-  out.header.n_steps = static_cast<std::uint32_t>(n);
-  out.header.stride = static_cast<std::uint32_t>(cfg.stride);
-  out.header.sigma_s = static_cast<float>(cfg.sigma_s);
-  out.header.v_max_v = static_cast<float>(cfg.v_max_v);
-  out.diag.riccati = gaingen::to_string(cfg.riccati);
-  out.full.resize(static_cast<std::size_t>(n));
-  for (int k = 0; k < n; ++k) {
-    gaingen::StepDetail& s = out.full[static_cast<std::size_t>(k)];
-    s.t_s = k * cfg.sigma_s;  // as generate(): t = k sigma
-    s.q_d = cfg.trajectory.q(s.t_s);
-    s.qd_d = cfg.trajectory.qd(s.t_s);
-  }
+ControllerInfo load_controller_info(const std::string& path) {
+  const toml::table root = config::parse_file(path);
+  const config::Fields top(root, path);
+  ControllerInfo out;
+  out.name = std::filesystem::path(path).stem().string();
+  out.trajectory = trajectory::read(top);
+  out.sigma_s = top.positive("sigma_s");
+  // The header stores v_max_v as float32; summarize() counts saturation against that.
+  out.v_max_v = static_cast<double>(static_cast<float>(top.positive("v_max_v")));
+  out.riccati = top.table("lqr").one_of("riccati", {"paper-forward", "periodic"});
+  out.stride = static_cast<int>(top.table("table").integer("stride"));
+  trajectory::validate(out.trajectory, out.sigma_s, path);
   return out;
 }
 
-RobotSim::RobotSim(const scenario::Scenario& sc, const gaingen::GeneratedTable& table, Options opt, SendFn send)
-    : p_(std::make_unique<Impl>(sc, table, opt, std::move(send))) {
+RobotSim::RobotSim(const scenario::Scenario& sc, const ControllerInfo& controller, Options opt, SendFn send)
+    : p_(std::make_unique<Impl>(sc, controller, opt, std::move(send))) {
   if (!(opt.watchdog_s > 0.0) || !(opt.heartbeat_s > 0.0)) {
     throw std::invalid_argument("watchdog_s and heartbeat_s must be > 0");
   }

@@ -145,6 +145,7 @@ GeneratedTable generate(const ControllerConfig& cfg, const std::vector<double>& 
   GeneratedTable out;
   out.name = cfg.name;
   out.sigma_s = cfg.sigma_s;
+  out.trajectory = cfg.trajectory;
   out.full.resize(un);
   std::vector<Mat6> A(un);
   std::vector<Mat63> B(un);

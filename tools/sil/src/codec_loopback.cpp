@@ -12,6 +12,17 @@
 
 namespace repetita::sil {
 
+robot_sim::ControllerInfo controller_info(const gaingen::GeneratedTable& table) {
+  robot_sim::ControllerInfo out;
+  out.name = table.name;
+  out.riccati = table.diag.riccati;
+  out.sigma_s = table.sigma_s;
+  out.v_max_v = static_cast<double>(table.header.v_max_v);
+  out.stride = static_cast<int>(table.header.stride);
+  out.trajectory = table.trajectory;
+  return out;
+}
+
 trace::Run run_codec_loopback(const scenario::Scenario& sc, const gaingen::GeneratedTable& table, double duration_s) {
   const double sigma_s = table.sigma_s;
   const double dur = duration_s < 0 ? sc.duration_s : duration_s;
@@ -31,7 +42,7 @@ trace::Run run_codec_loopback(const scenario::Scenario& sc, const gaingen::Gener
   auto& drive_port = bus.port(1);
   std::uint64_t now_ns = 0;  // simulated time: the drives' watchdog and heartbeats run on it
   robot_sim::Options opt;    // lockstep; watchdog 0.1 s of simulated time never trips here
-  robot_sim::RobotSim sim(sc, table, opt, [&](const hal::CanFrame& f) { return drive_port.send(f); });
+  robot_sim::RobotSim sim(sc, controller_info(table), opt, [&](const hal::CanFrame& f) { return drive_port.send(f); });
   auto pump = [&] {
     hal::CanFrame f{};
     while (drive_port.receive(f, 0) == hal::Status::kOk) sim.on_frame(f, now_ns);

@@ -21,11 +21,11 @@
 // tick arrived and the new one after).
 #pragma once
 
-#include "repetita/gaingen/generate.hpp"
 #include "repetita/hal/can_frame.hpp"
 #include "repetita/hal/status.hpp"
 #include "repetita/scenario/scenario.hpp"
 #include "repetita/trace/trace.hpp"
+#include "repetita/trajectory/trajectory.hpp"
 
 #include <cstdint>
 #include <functional>
@@ -70,21 +70,35 @@ struct Counters {
   std::uint64_t controller_emcy = 0;
 };
 
-// The parts of a generated table RobotSim reads (name, sigma_s, header.v_max_v and
-// stride, diag.riccati, full[k].q_d / qd_d), computed from the controller configuration
-// alone: no Riccati recursion, no stored steps (steps and full[k] gains stay empty).
-// Why: the drives only need the trajectory, and generate() takes ~3 s of CPU in a
-// User-Mode Linux guest; under a 1000 frames/s babble that guest's one CPU is so busy
-// that repetita-sim was not up before the controller gave up waiting (docs/robustness.md).
-gaingen::GeneratedTable trajectory_table(const gaingen::ControllerConfig& cfg);
+// What the drives know of the controller: the trajectory q_d, qd_d (sampled at
+// t = k sigma_s, k = 0..N-1, as the gain generator samples it, for the truth error as in
+// SIL) and the header keys of the summary. Not the gain table: the drives need the
+// trajectory only, and generating a table takes ~3 s of CPU in a User-Mode Linux guest;
+// under a 1000 frames/s babble that guest's one CPU is so busy that repetita-sim was not
+// up before the controller gave up waiting (docs/robustness.md).
+using trajectory::Trajectory;
+
+struct ControllerInfo {
+  std::string name;      // table name, e.g. "paper-95" (the config's file stem)
+  std::string riccati;   // "paper-forward" | "periodic"
+  double sigma_s = 0.0;  // sampling period
+  double v_max_v = 0.0;  // voltage limit as the table header stores it (float32)
+  int stride = 1;
+  Trajectory trajectory;
+};
+
+// Reads a controller configuration (gains/*.toml) for the drives: sigma_s, v_max_v,
+// table.stride, lqr.riccati and [trajectory], the trajectory checked against sigma_s.
+// The other keys are the gain generator's. Throws ConfigError on bad input.
+ControllerInfo load_controller_info(const std::string& path);
 
 class RobotSim {
  public:
   using SendFn = std::function<hal::Status(const hal::CanFrame&)>;
 
-  // `table` gives the trajectory q_d (the scenario's controller configuration) for the
-  // truth error, as in SIL. Throws like sil::run on bad scenarios.
-  RobotSim(const scenario::Scenario& sc, const gaingen::GeneratedTable& table, Options opt, SendFn send);
+  // `controller` gives the trajectory q_d (the scenario's controller configuration) for
+  // the truth error, as in SIL. Throws like sil::run on bad scenarios.
+  RobotSim(const scenario::Scenario& sc, const ControllerInfo& controller, Options opt, SendFn send);
   ~RobotSim();
   RobotSim(const RobotSim&) = delete;
   RobotSim& operator=(const RobotSim&) = delete;

@@ -63,6 +63,7 @@ struct GeneratedTable {
   fw::TableHeader header{};            // as stored, CRC and hash filled in
   std::vector<fw::TableStep> steps;    // header.n_stored entries, step i = k = i*stride
   std::vector<StepDetail> full;        // N entries, k = 0..N-1
+  Trajectory trajectory;               // config.trajectory: full[k].q_d = trajectory.q(k sigma)
   Diagnostics diag;
   std::string canonical_config;        // canonical_text(config); CRC32 = header.config_hash
 

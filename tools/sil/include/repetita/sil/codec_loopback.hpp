@@ -6,9 +6,14 @@
 // one exactly (tests/hil).
 #pragma once
 
+#include "repetita/robot_sim/robot_sim.hpp"
 #include "repetita/sil/sil.hpp"
 
 namespace repetita::sil {
+
+// What the robot-sim's drives know of `table`'s controller (as load_controller_info reads
+// it from the configuration file).
+robot_sim::ControllerInfo controller_info(const gaingen::GeneratedTable& table);
 
 // Runs sc for `duration_s` (< 0: the scenario's duration). The trace and summary are
 // the plant's truth as repetita-sim records it; summary.faults is the controller's.
