@@ -10,3 +10,9 @@ add_subdirectory(sil)
 add_subdirectory(fuzz)    # corpus replay always; libFuzzer targets with REPETITA_FUZZ=ON
 add_subdirectory(hil)
 add_subdirectory(config)  # every key of every shipped TOML: removed / wrong -> exit 2
+
+# Layers: every #include "repetita/<lib>/..." against the allowed-dependency table of
+# cmake/CheckLayers.cmake (README.md, "Dependencies point one way").
+add_test(NAME layers.includes
+         COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${PROJECT_SOURCE_DIR}/cmake/CheckLayers.cmake)
+set_tests_properties(layers.includes PROPERTIES LABELS "unit")
