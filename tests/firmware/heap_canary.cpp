@@ -6,11 +6,11 @@
 #include "repetita/firmware/controller.hpp"
 
 namespace {
-repetita::fw::Controller* volatile g_escape = nullptr;
+repetita::fw::Controller<3>* volatile g_escape = nullptr;
 }
 
 int main(int argc, char**) {
-  g_escape = new repetita::fw::Controller();  // heap: operator new
+  g_escape = new repetita::fw::Controller<3>();  // heap: operator new
   const int r = static_cast<int>(g_escape->faults()) + argc;
   delete g_escape;
   return r == 0 ? 0 : 1;

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 
 #include "repetita/firmware/controller.hpp"
 #include "repetita/tables/paper_95.hpp"
@@ -15,6 +16,12 @@ using namespace repetita::fw;
 
 namespace {
 
+// The paper's arm: 3 joints; the generated table is a GainTable<3>.
+constexpr int kJoints = 3;
+constexpr int kStates = states_of(kJoints);
+static_assert(std::is_same_v<std::remove_cv_t<decltype(repetita::tables::paper_95)>, GainTable<kJoints>>,
+              "paper_95 is the 3-joint arm's table");
+
 struct Run {
   double max_err_late;  // max |e| over the second period
   double max_u2_miss;   // max |u2 + d| over the second period (TDC on)
@@ -22,8 +29,9 @@ struct Run {
 };
 
 Run run(bool tdc, const double (&d)[kJoints], double e0) {
-  const GainTable& t = repetita::tables::paper_95;
-  Controller c;
+  const GainTable<kJoints>& t = repetita::tables::paper_95;
+  REQUIRE(t.header->joint_count == static_cast<std::uint32_t>(kJoints));
+  Controller<kJoints> c;
   Settings s;
   s.tdc_enabled = tdc;
   REQUIRE(c.init(t, s) == TableError::kOk);
@@ -32,15 +40,15 @@ Run run(bool tdc, const double (&d)[kJoints], double e0) {
   double x[kStates] = {e0, -e0, e0, 0, 0, 0};
   Run r{0, 0, false};
   for (std::uint32_t k = 0; k < 2 * N; ++k) {
-    TableStep st;
+    TableStep<kJoints> st;
     table_values_at(t, k % N, st);
-    Measurement m{};
+    Measurement<kJoints> m{};
     for (int j = 0; j < kJoints; ++j) {
       m.q_rad[j] = static_cast<float>(double(st.q_d_rad[j]) - x[j]);
       m.qd_radps[j] = static_cast<float>(double(st.qd_d_radps[j]) - x[kJoints + j]);
     }
     m.timestamp_ns = std::uint64_t(k + 1) * 1000000u;
-    const Command cmd = c.tick(m, t.header->sigma_s);
+    const Command<kJoints> cmd = c.tick(m, t.header->sigma_s);
     r.faulted = r.faulted || cmd.faults != 0u;
     double u[kJoints];
     for (int j = 0; j < kJoints; ++j) u[j] = double(cmd.V_d_v[j]) - double(cmd.V_v[j]);
