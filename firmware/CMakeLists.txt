@@ -1,6 +1,7 @@
 # The controller core: no heap, no OS, no exceptions; float32; same source for host and MCU.
 add_library(repetita_firmware_headers INTERFACE)
 target_include_directories(repetita_firmware_headers INTERFACE include)
+target_link_libraries(repetita_firmware_headers INTERFACE repetita_hal_interfaces)
 
 # repetita_firmware: the core (Controller, faults, table validation, loop glue).
 # - EIGEN_NO_MALLOC: any Eigen heap allocation in the core asserts (debug builds);

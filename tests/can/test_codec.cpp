@@ -107,7 +107,10 @@ TEST_CASE("Feedback: ranges, NaN, unknown nodes, wrong length", "[can][codec]") 
   std::uint8_t node = 0;
   DriveFeedback d{};
   CHECK(decode(frame(0x181, {0, 0, 0, 0, 0, 0, 0}), node, d).status == CodecStatus::kWrongLength);
-  CHECK(decode(frame(0x184, {0, 0, 0, 0, 0, 0, 0, 1}), node, d).status == CodecStatus::kUnknownId);
+  // Node ids 1..kMaxDrives (7) are drives of some arm; node 8 is no drive.
+  CHECK(decode(frame(0x188, {0, 0, 0, 0, 0, 0, 0, 1}), node, d).status == CodecStatus::kUnknownId);
+  CHECK(decode(frame(0x187, {0, 0, 0, 0, 0, 0, 0, 1}), node, d).status == CodecStatus::kOk);
+  CHECK(node == 7);
   CHECK(decode(frame(0x201, {0, 0, 1}), node, d).status == CodecStatus::kWrongKind);
   // Counter 0 on the bus is invalid.
   CHECK(decode(frame(0x181, {0, 0, 0, 0, 0, 0, 0, 0}), node, d).status == CodecStatus::kOutOfRange);
@@ -134,7 +137,7 @@ TEST_CASE("Voltage command RPDO1: int16 at 2 mV + counter", "[can][codec]") {
   CHECK(c.voltage_v == -40.0);
   CHECK(c.sync_counter == 7);
   CHECK(decode(frame(0x203, {0xE0, 0xB1, 0x07, 0x00}), node, c).status == CodecStatus::kWrongLength);
-  CHECK(decode(frame(0x204, {0xE0, 0xB1, 0x07}), node, c).status == CodecStatus::kUnknownId);
+  CHECK(decode(frame(0x208, {0xE0, 0xB1, 0x07}), node, c).status == CodecStatus::kUnknownId);
 }
 
 TEST_CASE("Heartbeat, EMCY and NMT frames", "[can][codec]") {
@@ -182,7 +185,10 @@ TEST_CASE("classify and the generic decoder", "[can][codec]") {
   CHECK(classify(0x090, k, node));
   CHECK((k == MessageKind::kEmcy && node == kControllerNode));
   CHECK_FALSE(classify(0x190, k, node));  // the controller sends no feedback
-  CHECK_FALSE(classify(0x184, k, node));
+  CHECK_FALSE(classify(0x188, k, node));
+  CHECK(classify(0x186, k, node));  // drive 6 of a 6-joint arm
+  CHECK(is_drive_node(6));
+  CHECK_FALSE(is_drive_node(6, 3));  // but no drive of the paper's 3-joint arm
   CHECK_FALSE(classify(0x180, k, node));
   CHECK_FALSE(classify(0x7FF, k, node));
   CHECK_FALSE(classify(0x800, k, node));
@@ -248,7 +254,10 @@ TEST_CASE("bus load per tick is the figure docs/protocol.md gives", "[can][codec
   CHECK(worst_case_frame_bits(3) == 85);   // voltage command
   CHECK(worst_case_frame_bits(8) == 135);  // feedback
   // 65 + 3 * (135 + 85) = 725 bits = 725 us at 1 Mbit/s: 72.5 % of a 1 ms tick.
-  CHECK(tick_bits_worst_case() == 725);
+  CHECK(tick_bits_worst_case(3) == 725);
+  // 65 + 220 N: 6 joints need 1385 bits, more than a 1 ms tick at 1 Mbit/s.
+  CHECK(tick_bits_worst_case(1) == 285);
+  CHECK(tick_bits_worst_case(6) == 1385);
 }
 
 #include "repetita/can/loopback.hpp"
@@ -289,7 +298,7 @@ TEST_CASE("loopback bus: in-process CanIo for SIL through the codec", "[can][loo
 }
 
 TEST_CASE("receive id lists match the message table", "[can][codec]") {
-  const auto c = controller_receive_ids();
+  const auto c = controller_receive_ids<3>();
   CHECK(c[0] == 0x181);
   CHECK(c[2] == 0x183);
   CHECK(c[3] == 0x701);

@@ -169,8 +169,8 @@ TEST_CASE("controller board: stale and repeated feedback are counted, missing fe
   Env env{clock, pump, 0.001, 0};
   repetita::ctrl::BoardOptions bo;
   bo.feedback_timeout_s = 0.0;
-  repetita::ctrl::CanBoard<can::LoopbackBus<2, 64>::Port, Env> board(cport, env, bo);
-  repetita::fw::Controller ctl;
+  repetita::ctrl::CanBoard<repetita::gaingen::kJoints, can::LoopbackBus<2, 64>::Port, Env> board(cport, env, bo);
+  repetita::fw::Controller<repetita::gaingen::kJoints> ctl;
   REQUIRE(ctl.init(fx.table.view()) == repetita::fw::TableError::kOk);
   sim.start(0);
   hal::CanFrame f{};
@@ -270,8 +270,8 @@ TEST_CASE("babble: drives boot and the loop runs under a flood of unknown-id fra
   Env env{clock, pump, 0.001, 0};
   repetita::ctrl::BoardOptions bo;
   bo.feedback_timeout_s = 0.0;
-  repetita::ctrl::CanBoard<can::LoopbackBus<3, 64>::Port, Env> board(cport, env, bo);
-  repetita::fw::Controller ctl;
+  repetita::ctrl::CanBoard<repetita::gaingen::kJoints, can::LoopbackBus<3, 64>::Port, Env> board(cport, env, bo);
+  repetita::fw::Controller<repetita::gaingen::kJoints> ctl;
   REQUIRE(ctl.init(fx.table.view()) == repetita::fw::TableError::kOk);
 
   hal::CanFrame f{};

@@ -32,7 +32,7 @@ std::uint64_t fnv1a(std::uint64_t h, std::uint32_t word) {
   return h;
 }
 
-Fingerprint fingerprint(const repetita::sil::Run& run) {
+Fingerprint fingerprint(const repetita::trace::Run& run) {
   Fingerprint f;
   f.hash = 0xcbf29ce484222325ull;
   for (const auto& row : run.trace) {

@@ -11,9 +11,9 @@ std::string num(double v) {
   std::snprintf(b, sizeof b, "%.17g", v);
   return b;
 }
-std::vector<std::string> drive_names() {
+std::vector<std::string> drive_names(int joints) {
   std::vector<std::string> v;
-  for (std::uint8_t j = 0; j < kJointCount; ++j) v.push_back(node_name(drive_node(j)));
+  for (std::uint8_t j = 0; j < joints; ++j) v.push_back(node_name(drive_node(j)));
   return v;
 }
 }  // namespace
@@ -23,15 +23,15 @@ std::string node_name(std::uint8_t node) {
   return "Drive" + std::to_string(node);
 }
 
-std::vector<BusMessage> bus_messages() {
+std::vector<BusMessage> bus_messages(int joints) {
   std::vector<BusMessage> out;
   const std::string ctrl = node_name(kControllerNode);
   std::vector<std::uint8_t> nodes;
-  for (std::uint8_t j = 0; j < kJointCount; ++j) nodes.push_back(drive_node(j));
+  for (std::uint8_t j = 0; j < joints; ++j) nodes.push_back(drive_node(j));
   nodes.push_back(kControllerNode);
   for (const MessageLayout& l : kLayouts) {
     if (!l.per_node) {
-      out.push_back({&l, 0, l.base_id, l.name, ctrl, drive_names()});
+      out.push_back({&l, 0, l.base_id, l.name, ctrl, drive_names(joints)});
       continue;
     }
     for (std::uint8_t n : nodes) {
@@ -42,7 +42,7 @@ std::vector<BusMessage> bus_messages() {
         m.sender = ctrl;
         m.receivers = {nn};
       } else if (n == kControllerNode) {
-        m.receivers = drive_names();
+        m.receivers = drive_names(joints);
       } else {
         m.receivers = {ctrl};
       }
@@ -52,13 +52,13 @@ std::vector<BusMessage> bus_messages() {
   return out;
 }
 
-std::string render_dbc() {
+std::string render_dbc(int joints) {
   std::ostringstream o;
-  const auto msgs = bus_messages();
+  const auto msgs = bus_messages(joints);
   o << "VERSION \"\"\n\n\nNS_ :\n\tNS_DESC_\n\tCM_\n\tBA_DEF_\n\tBA_\n\tVAL_\n\tBA_DEF_DEF_\n"
        "\tSIG_VALTYPE_\n\nBS_:\n\nBU_:";
   o << " " << node_name(kControllerNode);
-  for (const auto& d : drive_names()) o << " " << d;
+  for (const auto& d : drive_names(joints)) o << " " << d;
   o << "\n\n";
   for (const auto& m : msgs) {
     o << "\nBO_ " << m.id << " " << m.name << ": " << unsigned(m.layout->length) << " " << m.sender

@@ -22,7 +22,8 @@ struct BusMessage {
 };
 
 std::string node_name(std::uint8_t node);
-std::vector<BusMessage> bus_messages();
-std::string render_dbc();
+// The bus of an arm with `joints` drives (nodes 1..joints) and the controller.
+std::vector<BusMessage> bus_messages(int joints);
+std::string render_dbc(int joints);
 
 }  // namespace repetita::can::dbc

@@ -13,6 +13,10 @@
 int main(int argc, char** argv) {
   CLI::App app{"Generate the repetita DBC from the codec's signal table"};
   std::string out_path, check_path;
+  int joints = 3;
+  app.add_option("--joints", joints, "drives on the bus (docs/repetita.dbc: the paper's 3-joint arm)")
+      ->check(CLI::Range(repetita::hal::kMinJoints, repetita::hal::kMaxJoints))
+      ->capture_default_str();
   app.add_option("--out", out_path, "write the DBC to this file (default: stdout)");
   app.add_option("--check", check_path, "compare this DBC with the generated one");
   try {
@@ -20,7 +24,7 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   }
-  const std::string text = repetita::can::dbc::render_dbc();
+  const std::string text = repetita::can::dbc::render_dbc(joints);
   if (!check_path.empty()) {
     std::ifstream in(check_path, std::ios::binary);
     if (!in) {

@@ -32,7 +32,7 @@ trace::Run run_codec_loopback(const scenario::Scenario& sc, const gaingen::Gener
     throw config::ConfigError(sc.file + ": duration_s: expected a whole number of sigma_s (" + std::to_string(sigma_s) + " s)");
   }
 
-  if (table.header.estimator.current_lag == static_cast<std::uint32_t>(fw::CurrentLag::kMeasured)) {
+  if (table.header.law.current_lag == static_cast<std::uint32_t>(fw::CurrentLag::kMeasured)) {
     throw config::ConfigError(sc.file + ": controller: expected a controller that needs no measured current over CAN "
                               "(the feedback frame carries none), got " + table.name + " (current_lag = \"measured\")");
   }
@@ -53,9 +53,10 @@ trace::Run run_codec_loopback(const scenario::Scenario& sc, const gaingen::Gener
   Env env{clock, pump, sigma_s, 0};
   ctrl::BoardOptions bo;
   bo.feedback_timeout_s = 0.0;  // the loopback never waits: the drives answered during pump()
-  ctrl::CanBoard<can::LoopbackBus<2, 64>::Port, Env> board(ctrl_port, env, bo);
+  constexpr int kJoints = gaingen::kJoints;
+  ctrl::CanBoard<kJoints, can::LoopbackBus<2, 64>::Port, Env> board(ctrl_port, env, bo);
 
-  fw::Controller ctl;
+  fw::Controller<kJoints> ctl;
   fw::Settings settings;
   settings.tdc_enabled = sc.tdc;
   const fw::TableError te = ctl.init(table.view(), settings);
@@ -76,7 +77,7 @@ trace::Run run_codec_loopback(const scenario::Scenario& sc, const gaingen::Gener
   double first_fault_t_s = -1.0;
   for (long long k = 0; k <= ticks; ++k) {
     now_ns = static_cast<std::uint64_t>(std::llround(static_cast<double>(k) * sigma_s * 1e9));
-    const fw::LoopResult r = fw::run_one_tick(ctl, board);
+    const fw::LoopResult<kJoints> r = fw::run_one_tick(ctl, board);
     if (r.command.faults != 0 && first_fault_t_s < 0) first_fault_t_s = static_cast<double>(k) * sigma_s;
   }
   send_nmt(can::NmtCommandSpecifier::kStop);

@@ -17,6 +17,8 @@ namespace {
 
 // The board the firmware loop runs against in SIL: tick source = the simulated clock,
 // encoders = the plant's measurement model, motors = the voltage the plant gets next.
+constexpr int kJoints = gaingen::kJoints;  // the host chain's (model) joint count
+
 class SilBoard {
  public:
   SilBoard(sim::Plant& plant, sim::MeasurementModel& meas, double sigma_s)
@@ -27,9 +29,9 @@ class SilBoard {
     t.measured_period_s = static_cast<float>(sigma_s_);
     return hal::Status::kOk;
   }
-  hal::Status read(hal::EncoderSample& s) {
+  hal::Status read(hal::EncoderSample<kJoints>& s) {
     const sim::Measurement m = meas_.measure(plant_);
-    for (int j = 0; j < 3; ++j) {
+    for (int j = 0; j < kJoints; ++j) {
       s.q_rad[j] = static_cast<float>(m.q_rad[j]);
       s.qd_radps[j] = static_cast<float>(m.qd_radps[j]);
       s.i_a[j] = static_cast<float>(m.i_a[j]);
@@ -39,14 +41,14 @@ class SilBoard {
     last_ = s;
     return hal::Status::kOk;
   }
-  hal::Status write(const hal::MotorVoltages& v) {
-    for (int j = 0; j < 3; ++j) V_v_[j] = static_cast<double>(v.V_v[j]);
+  hal::Status write(const hal::MotorVoltages<kJoints>& v) {
+    for (int j = 0; j < kJoints; ++j) V_v_[j] = static_cast<double>(v.V_v[j]);
     return hal::Status::kOk;
   }
 
   void advance(long long k) { k_ = k; }
   const Vec3& voltage() const { return V_v_; }
-  const hal::EncoderSample& last_sample() const { return last_; }
+  const hal::EncoderSample<kJoints>& last_sample() const { return last_; }
 
  private:
   std::uint64_t now_ns() const {
@@ -57,11 +59,13 @@ class SilBoard {
   double sigma_s_;
   long long k_ = 0;
   Vec3 V_v_ = Vec3::Zero();
-  hal::EncoderSample last_{};
+  hal::EncoderSample<kJoints> last_{};
 };
 
-Vec3 to_vec3(const float* v) {
-  return Vec3(static_cast<double>(v[0]), static_cast<double>(v[1]), static_cast<double>(v[2]));
+Vec3 to_vec3(const float (&v)[kJoints]) {
+  Vec3 out;
+  for (int j = 0; j < kJoints; ++j) out(j) = static_cast<double>(v[j]);
+  return out;
 }
 
 
@@ -80,7 +84,7 @@ trace::Run run(const scenario::Scenario& sc, const gaingen::GeneratedTable& tabl
     throw config::ConfigError(sc.file + ": duration_s: expected a whole number of sigma_s (" +
                               std::to_string(sigma_s) + " s)");
   }
-  if (table.header.estimator.current_lag == static_cast<std::uint32_t>(fw::CurrentLag::kMeasured) &&
+  if (table.header.law.current_lag == static_cast<std::uint32_t>(fw::CurrentLag::kMeasured) &&
       !sc.measurement.current) {
     throw config::ConfigError(sc.file + ": measurement.current: expected true: controller " + table.name +
                               " inverts the current lag with the measured current (current_lag = \"measured\"), got false");
@@ -93,10 +97,10 @@ trace::Run run(const scenario::Scenario& sc, const gaingen::GeneratedTable& tabl
   sim::MeasurementModel meas(sc.measurement);
   sim::DisturbanceGenerator dist(sc.disturbance_seed, sc.disturbance_amplitude_v, sc.disturbance_hold_s);
 
-  fw::Controller ctl;
+  fw::Controller<kJoints> ctl;
   fw::Settings settings;
   settings.tdc_enabled = sc.tdc;
-  const fw::GainTable view = table.view();
+  const gaingen::GainTable view = table.view();
   const fw::TableError te = ctl.init(view, settings);
   if (te != fw::TableError::kOk) {
     throw std::runtime_error(table.name + ": controller rejected the table: " + fw::table_error_name(te));
@@ -109,7 +113,7 @@ trace::Run run(const scenario::Scenario& sc, const gaingen::GeneratedTable& tabl
   for (long long k = 0; k <= ticks; ++k) {
     board.advance(k);
     const double t_s = static_cast<double>(k) * sigma_s;
-    const fw::LoopResult r = fw::run_one_tick(ctl, board);
+    const fw::LoopResult<kJoints> r = fw::run_one_tick(ctl, board);
     const Vec3 xi = dist.at(t_s);
     const gaingen::StepDetail& d = table.full[static_cast<std::size_t>(k % n)];
     const sim::State& x = plant.state();

@@ -8,10 +8,12 @@
 // own types with the same loop source. Like ros2_control's read(time, period) /
 // write(time, period), every call returns a small Status and the measured period is
 // passed in, never assumed. All data here is fixed-size plain structs: no heap, no
-// exceptions, no OS header. The joint count N is the core's (repetita/firmware/joints.hpp).
+// exceptions, no OS header. The joint count N: repetita/hal/joints.hpp.
 #pragma once
 
 #include <cstdint>
+
+#include "repetita/hal/joints.hpp"
 
 namespace repetita::hal {
 
@@ -25,6 +27,7 @@ enum class Status : std::uint8_t {
 // One encoder reading of every joint, taken at one instant.
 template <int N>
 struct EncoderSample {
+  static_assert(valid_joint_count(N), "joint count out of range");
   static constexpr int kJoints = N;
   float q_rad[N];             // joint position (after the gear)
   float qd_radps[N];          // joint velocity

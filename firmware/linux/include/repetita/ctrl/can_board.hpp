@@ -1,4 +1,5 @@
-// The controller's board over CAN: the three HAL calls fw::run_one_tick needs
+// The controller's board over CAN for an arm of N joints (drives 1..N): the three HAL
+// calls fw::run_one_tick needs
 // (wait/read/write), implemented with the protocol codec on any CanIo transport
 // (SocketCAN in repetita-ctrl, an in-process LoopbackBus port in the SIL
 // codec-loopback mode). Header-only, no OS header: the OS parts (clock, real-time
@@ -53,9 +54,10 @@ struct BoardOptions {
   bool measure_times = true;
 };
 
-template <class Io, class Env>
+template <int N, class Io, class Env>
 class CanBoard {
   static_assert(hal::is_can_io<Io>::value, "Io must model CanIo");
+  static_assert(hal::valid_joint_count(N), "joint count out of range");
 
  public:
   CanBoard(Io& io, Env& env, BoardOptions opt) : io_(io), env_(env), opt_(opt) {}
@@ -75,10 +77,10 @@ class CanBoard {
     return ss;
   }
 
-  hal::Status read(hal::EncoderSample& s) {
+  hal::Status read(hal::EncoderSample<N>& s) {
     const std::uint64_t deadline =
         sync_sent_ns_ + static_cast<std::uint64_t>(std::llround(opt_.feedback_timeout_s * 1e9));
-    while (!(got_[0] && got_[1] && got_[2])) {
+    while (!all_feedback()) {
       env_.pump();
       hal::CanFrame f{};
       const hal::Status st = io_.receive(f, deadline);
@@ -89,7 +91,7 @@ class CanBoard {
       if (st != hal::Status::kOk) return st;
       handle(f);
     }
-    for (int j = 0; j < 3; ++j) {
+    for (int j = 0; j < N; ++j) {
       s.q_rad[j] = static_cast<float>(fb_[j].position_rad);
       s.qd_radps[j] = static_cast<float>(fb_[j].velocity_rad_s);
     }
@@ -99,10 +101,10 @@ class CanBoard {
     return hal::Status::kOk;
   }
 
-  hal::Status write(const hal::MotorVoltages& v) {
+  hal::Status write(const hal::MotorVoltages<N>& v) {
     const bool inject = opt_.inject_every > 0 && (ticks_ - 1) % static_cast<std::uint64_t>(opt_.inject_every) == 0;
     hal::Status worst = hal::Status::kOk;
-    for (int j = 0; j < 3; ++j) {
+    for (int j = 0; j < N; ++j) {
       const std::uint8_t node = can::drive_node(static_cast<std::uint8_t>(j));
       if (inject && j == 0 && prev_counter_ != 0) send_wrong(node, v.V_v[j], prev_counter_);
       hal::CanFrame f{};
@@ -130,6 +132,10 @@ class CanBoard {
     }
     switch (m.kind) {
       case can::MessageKind::kFeedback: {
+        if (!can::is_drive_node(m.node, N)) {  // a drive of a larger arm: not ours
+          ++c_.other_frames;
+          break;
+        }
         const int j = can::joint_of_node(m.node);
         if (m.feedback.sync_counter != counter_) {
           ++c_.feedback_stale;
@@ -143,7 +149,7 @@ class CanBoard {
         break;
       }
       case can::MessageKind::kHeartbeat:
-        if (can::is_drive_node(m.node)) {
+        if (can::is_drive_node(m.node, N)) {
           drive_state_[can::joint_of_node(m.node)] = m.heartbeat.state;
           ++c_.drive_heartbeats;
         } else {
@@ -151,7 +157,7 @@ class CanBoard {
         }
         break;
       case can::MessageKind::kEmcy:
-        if (can::is_drive_node(m.node)) {
+        if (can::is_drive_node(m.node, N)) {
           ++c_.drive_emcy;
           last_drive_emcy_ = m.emcy;
         } else {
@@ -169,7 +175,7 @@ class CanBoard {
   }
 
   const BoardCounters& counters() const { return c_; }
-  const hal::EncoderSample& last_sample() const { return sample_; }
+  const hal::EncoderSample<N>& last_sample() const { return sample_; }
   const hal::TickInfo& last_tick() const { return tick_; }
   std::uint8_t sync_counter() const { return counter_; }
   can::NmtState drive_state(int j) const { return drive_state_[j]; }
@@ -195,10 +201,16 @@ class CanBoard {
   BoardOptions opt_;
   BoardCounters c_{};
   hal::TickInfo tick_{};
-  hal::EncoderSample sample_{};
-  can::DriveFeedback fb_[3]{};
-  bool got_[3] = {false, false, false};
-  can::NmtState drive_state_[3] = {can::NmtState::kBootUp, can::NmtState::kBootUp, can::NmtState::kBootUp};
+  bool all_feedback() const {
+    for (bool g : got_)
+      if (!g) return false;
+    return true;
+  }
+
+  hal::EncoderSample<N> sample_{};
+  can::DriveFeedback fb_[N]{};
+  bool got_[N] = {};
+  can::NmtState drive_state_[N] = {};  // kBootUp (0) until a drive's heartbeat
   can::Emcy last_drive_emcy_{};
   std::uint8_t counter_ = 0;       // last SYNC counter sent (0 = none yet)
   std::uint8_t prev_counter_ = 0;

@@ -14,13 +14,15 @@
 #include <cstdint>
 
 #include "repetita/can/signal.hpp"
+#include "repetita/hal/joints.hpp"
 
 namespace repetita::can {
 
 // ---- nodes ---------------------------------------------------------------------------
-// Drives are CANopen nodes 1..3 (joint j = 0..2 -> node j + 1). The controller is the
-// NMT master and SYNC producer; it has node id 0x10 for its own heartbeat and EMCY.
-inline constexpr std::uint8_t kJointCount = 3;
+// Drives are CANopen nodes 1..N for an arm of N joints (joint j -> node j + 1; ids up to
+// hal::kMaxJoints are reserved for drives). The controller is the NMT master and SYNC
+// producer; it has node id 0x10 for its own heartbeat and EMCY.
+inline constexpr std::uint8_t kMaxDrives = static_cast<std::uint8_t>(hal::kMaxJoints);
 inline constexpr std::uint8_t kFirstDriveNode = 1;
 inline constexpr std::uint8_t kControllerNode = 0x10;
 
@@ -28,7 +30,11 @@ constexpr std::uint8_t drive_node(std::uint8_t joint) noexcept {
   return static_cast<std::uint8_t>(kFirstDriveNode + joint);
 }
 constexpr bool is_drive_node(std::uint8_t node) noexcept {
-  return node >= kFirstDriveNode && node < kFirstDriveNode + kJointCount;
+  return node >= kFirstDriveNode && node < kFirstDriveNode + kMaxDrives;
+}
+// A drive of an arm with `joints` joints.
+constexpr bool is_drive_node(std::uint8_t node, int joints) noexcept {
+  return node >= kFirstDriveNode && node < kFirstDriveNode + joints;
 }
 constexpr std::uint8_t joint_of_node(std::uint8_t node) noexcept {
   return static_cast<std::uint8_t>(node - kFirstDriveNode);
@@ -233,12 +239,13 @@ constexpr bool classify(std::uint32_t id, MessageKind& kind, std::uint8_t& node)
 
 // ---- who listens to what (for receive filters) ------------------------------------------
 // The controller hears every drive's feedback, heartbeat and EMCY.
-constexpr std::array<std::uint32_t, 3 * kJointCount> controller_receive_ids() noexcept {
-  std::array<std::uint32_t, 3 * kJointCount> ids{};
-  for (std::uint8_t j = 0; j < kJointCount; ++j) {
+template <int N>
+constexpr std::array<std::uint32_t, 3 * N> controller_receive_ids() noexcept {
+  std::array<std::uint32_t, 3 * N> ids{};
+  for (std::uint8_t j = 0; j < N; ++j) {
     ids[j] = feedback_id(drive_node(j));
-    ids[kJointCount + j] = heartbeat_id(drive_node(j));
-    ids[2 * kJointCount + j] = emcy_id(drive_node(j));
+    ids[N + j] = heartbeat_id(drive_node(j));
+    ids[2 * N + j] = emcy_id(drive_node(j));
   }
   return ids;
 }
@@ -255,10 +262,11 @@ constexpr std::array<std::uint32_t, 5> drive_receive_ids(std::uint8_t node) noex
 constexpr unsigned worst_case_frame_bits(std::uint8_t len) noexcept {
   return 47u + 8u * len + (34u + 8u * len - 1u) / 4u;
 }
-// One control tick: SYNC, one feedback (TPDO1) per drive, one command (RPDO1) per drive.
-constexpr unsigned tick_bits_worst_case() noexcept {
+// One control tick of an arm with `joints` drives: SYNC, one feedback (TPDO1) per drive,
+// one command (RPDO1) per drive.
+constexpr unsigned tick_bits_worst_case(int joints) noexcept {
   return worst_case_frame_bits(layout(MessageKind::kSync).length) +
-         kJointCount * (worst_case_frame_bits(layout(MessageKind::kFeedback).length) +
+         static_cast<unsigned>(joints) * (worst_case_frame_bits(layout(MessageKind::kFeedback).length) +
                         worst_case_frame_bits(layout(MessageKind::kCommand).length));
 }
 
