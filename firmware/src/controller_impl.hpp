@@ -118,6 +118,7 @@ TableError Controller<N>::init(const GainTable<N>& table, const Settings& settin
     cursor_.detach();
     variant_ = nullptr;
     law_ = nullptr;
+    s_ = State{};  // nothing may point at the table init() was given before
     faults_ = kFaultInvalidTable;  // replaces every other fault: nothing can run
     return err;
   }

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <type_traits>
 
 #include "repetita/can/protocol.hpp"
 #include "repetita/firmware/controller.hpp"
@@ -19,6 +20,10 @@
 using namespace repetita;
 
 namespace {
+
+// The paper arm's tables, and their joint count.
+using Table = std::remove_const_t<decltype(repetita::tables::paper_95)>;
+constexpr int kJoints = Table::kJoints;
 
 // Debug (sanitizer) builds are ~40x slower: they simulate the first 10 s only, which
 // still holds two disturbance levels per motor and the start-up transient.
@@ -34,7 +39,7 @@ struct Outcome {
 };
 
 // q_d = cos(0.1 pi t) on every joint (the paper's trajectory, docs/design.md §7).
-Outcome run(const scenario::Scenario& sc, const fw::GainTable& table, bool through_codec) {
+Outcome run(const scenario::Scenario& sc, const Table& table, bool through_codec) {
   const double pi = 3.14159265358979323846, w = 0.1 * pi;
   const double sigma_s = table.header->sigma_s;
   model::RobotParams robot = model::load_robot(sc.true_robot);
@@ -43,7 +48,7 @@ Outcome run(const scenario::Scenario& sc, const fw::GainTable& table, bool throu
   const model::Vec3 qd0 = sc.start_on_trajectory ? model::Vec3(0, 0, 0) : sc.qd0_radps;
   sim::Plant plant(robot, po, q0, qd0);
   sim::DisturbanceGenerator dist(sc.disturbance_seed, sc.disturbance_amplitude_v, sc.disturbance_hold_s);
-  fw::Controller c;
+  fw::Controller<kJoints> c;
   fw::Settings s;
   s.tdc_enabled = sc.tdc;
   REQUIRE(c.init(table, s) == fw::TableError::kOk);
@@ -52,7 +57,7 @@ Outcome run(const scenario::Scenario& sc, const fw::GainTable& table, bool throu
   for (long k = 0; k < ticks; ++k) {
     const double t = static_cast<double>(k) * sigma_s;
     const sim::State& x = plant.state();
-    fw::Measurement m{};
+    fw::Measurement<kJoints> m{};
     for (int j = 0; j < 3; ++j) {
       can::DriveFeedback fb{x.q_rad[j], x.qd_radps[j], 0, 1};
       if (through_codec && !can::quantise(fb)) ++o.codec_failures;
@@ -61,7 +66,7 @@ Outcome run(const scenario::Scenario& sc, const fw::GainTable& table, bool throu
       o.max_abs_error_rad[j] = std::max(o.max_abs_error_rad[j], std::abs(std::cos(w * t) - x.q_rad[j]));
     }
     m.timestamp_ns = static_cast<std::uint64_t>(k + 1) * 1000000u;
-    const fw::Command cmd = c.tick(m, static_cast<float>(sigma_s));
+    const fw::Command<kJoints> cmd = c.tick(m, static_cast<float>(sigma_s));
     model::Vec3 V;
     for (int j = 0; j < 3; ++j) {
       can::VoltageCommand vc{cmd.V_v[j], 1};
@@ -73,7 +78,7 @@ Outcome run(const scenario::Scenario& sc, const fw::GainTable& table, bool throu
   return o;
 }
 
-void check_case(const std::string& file, const fw::GainTable& table, const std::string& config) {
+void check_case(const std::string& file, const Table& table, const std::string& config) {
   const scenario::Scenario sc = scenario::load_scenario(std::string(REPETITA_SOURCE_DIR) + "/gains/" + file);
   REQUIRE(sc.controller_config.find(config) != std::string::npos);
   const Outcome exact = run(sc, table, false);

@@ -8,6 +8,20 @@ target_compile_definitions(test_firmware PRIVATE EIGEN_NO_MALLOC)
 repetita_warnings(test_firmware)
 catch_discover_tests(test_firmware)
 
+# The gain-table fuzz harness needs only the core: its seeds and regressions (and built
+# inputs of every joint count) replayed against the firmware alone, so the replay runs,
+# and runs under ASan, independently of the host libraries the other harnesses link
+# (tests/fuzz/replay_test.cpp replays the same files with every harness).
+add_executable(test_firmware_fuzz_table_replay fuzz_table_replay.cpp
+  ${PROJECT_SOURCE_DIR}/tests/fuzz/harness_table.cpp)
+target_include_directories(test_firmware_fuzz_table_replay PRIVATE ${PROJECT_SOURCE_DIR}/tests/fuzz)
+target_link_libraries(test_firmware_fuzz_table_replay PRIVATE repetita_firmware
+  repetita_firmware_testing repetita_catch_main)
+target_compile_definitions(test_firmware_fuzz_table_replay PRIVATE
+  REPETITA_FUZZ_DIR="${PROJECT_SOURCE_DIR}/tests/fuzz")
+repetita_warnings(test_firmware_fuzz_table_replay)
+catch_discover_tests(test_firmware_fuzz_table_replay)
+
 # --- No heap, proof 1 (run time): the core compiled again with EIGEN_RUNTIME_NO_MALLOC
 # and live asserts (NDEBUG removed even in Release), tick() run with
 # set_is_malloc_allowed(false), and every malloc/new counted through --wrap.

@@ -65,7 +65,7 @@ std::vector<Carried> carried(typename Controller<N>::State& s) {
 
 }  // namespace
 
-TEMPLATE_TEST_CASE("variants: the measured-current law faults without a current and inverts the lag with one",
+TEMPLATE_TEST_CASE("fw variants: the measured-current law faults without a current and inverts the lag with one",
                    "[firmware][variants]", FW_JOINT_COUNTS) {
   constexpr int N = TestType::value;
   OwnedTable<N> t = diagonal_table<N>(8);
@@ -96,7 +96,7 @@ TEMPLATE_TEST_CASE("variants: the measured-current law faults without a current 
   for (int j = 0; j < N; ++j) CHECK(cmd.V_v[j] == Approx(10.f + 1.33f * (10.f - V_eff)).epsilon(1e-6));
 }
 
-TEMPLATE_TEST_CASE("variants: a one-period-late drive gets the command of phase k+1", "[firmware][variants]",
+TEMPLATE_TEST_CASE("fw variants: a one-period-late drive gets the command of phase k+1", "[firmware][variants]",
                    FW_JOINT_COUNTS) {
   constexpr int N = TestType::value;
   OwnedTable<N> t = diagonal_table<N>(8);
@@ -114,7 +114,7 @@ TEMPLATE_TEST_CASE("variants: a one-period-late drive gets the command of phase 
   }
 }
 
-TEMPLATE_TEST_CASE("variants: the delayed law feeds back the one-step prediction", "[firmware][variants]",
+TEMPLATE_TEST_CASE("fw variants: the delayed law feeds back the one-step prediction", "[firmware][variants]",
                    FW_JOINT_COUNTS) {
   constexpr int N = TestType::value;
   OwnedTable<N> t = diagonal_table<N>(8);
@@ -195,7 +195,7 @@ void tick_from_history(DisturbanceEstimator est, float beta, float* d_v_after, f
 
 }  // namespace
 
-TEMPLATE_TEST_CASE("variants: the filtered time-delay estimate is (25) through a first-order low-pass",
+TEMPLATE_TEST_CASE("fw variants: the filtered time-delay estimate is (25) through a first-order low-pass",
                    "[firmware][variants]", FW_JOINT_COUNTS) {
   constexpr int N = TestType::value;
   float d[N], u2[N];
@@ -211,7 +211,7 @@ TEMPLATE_TEST_CASE("variants: the filtered time-delay estimate is (25) through a
   }
 }
 
-TEMPLATE_TEST_CASE("variants: the paper's law ignores the estimator constants it does not use",
+TEMPLATE_TEST_CASE("fw variants: the paper's law ignores the estimator constants it does not use",
                    "[firmware][variants]", FW_JOINT_COUNTS) {
   constexpr int N = TestType::value;
   const OwnedTable<N> plain = make_random_table<N>(16, 4, 11u);

@@ -28,8 +28,8 @@ double rho_at(const GeneratedTable& t, double scale) {
 TEST_CASE("gaingen: the observer's three poles sit at exp(-2 pi f sigma)", "[gaingen][estimator]") {
   const ControllerConfig cfg = load_controller_config(std::string(REPETITA_GAINS_DIR) + "/real-95.toml");
   const GeneratedTable t = generate(cfg);
-  const repetita::fw::EstimatorParams& e = t.header.estimator;
-  REQUIRE(e.estimator == static_cast<std::uint32_t>(repetita::fw::Estimator::kObserver));
+  const LawVariant& e = t.header.law;
+  REQUIRE(e.disturbance == static_cast<std::uint32_t>(repetita::fw::DisturbanceEstimator::kObserver));
   const double sigma = cfg.sigma_s;
   const double z0 = std::exp(-2.0 * 3.14159265358979323846 * cfg.estimator.observer_bandwidth_hz * sigma);
   for (int j = 0; j < 3; ++j) {
@@ -54,14 +54,14 @@ TEST_CASE("gaingen: the observer's three poles sit at exp(-2 pi f sigma)", "[gai
 TEST_CASE("gaingen: the lag constants come from the nominal motor", "[gaingen][estimator]") {
   const ControllerConfig cfg = load_controller_config(std::string(REPETITA_GAINS_DIR) + "/real-95.toml");
   const GeneratedTable t = generate(cfg);
-  const repetita::fw::EstimatorParams& e = t.header.estimator;
+  const LawVariant& e = t.header.law;
   for (int j = 0; j < 3; ++j) {
     const repetita::model::Motor& m = cfg.nominal.motors[static_cast<std::size_t>(j)];
     const double tau = m.L_a / m.R_a;  // 0.8 ms at 95 % of every parameter
     const double a = std::exp(-cfg.sigma_s / tau);
     const double c = tau / cfg.sigma_s * (1.0 - a);
     CHECK(e.lag_decay[j] == Approx(a).epsilon(1e-6));
-    CHECK(e.lag_gain[j] == Approx(c / (1.0 - c)).epsilon(1e-6));
+    CHECK(e.lag_inversion_gain[j] == Approx(c / (1.0 - c)).epsilon(1e-6));
     CHECK(e.R_a_ohm[j] == Approx(m.R_a).epsilon(1e-7));
     CHECK(e.K_b_over_r[j] == Approx(m.K_b / m.r).epsilon(1e-7));
   }

@@ -31,7 +31,7 @@ const GeneratedTable& small_table() {
   return t;
 }
 
-Mat36 k_of(const fw::TableStep& s) {
+Mat36 k_of(const TableStep& s) {
   Mat36 k;
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 6; ++j) k(i, j) = s.K[i * 6 + j];
@@ -52,14 +52,14 @@ TEST_CASE("CRC-32 equals zlib's crc32", "[gaingen][crc]") {
   }
   const GeneratedTable& t = small_table();
   const auto z = static_cast<std::uint32_t>(
-      ::crc32(0uL, reinterpret_cast<const Bytef*>(t.steps.data()), static_cast<uInt>(t.steps.size() * sizeof(fw::TableStep))));
+      ::crc32(0uL, reinterpret_cast<const Bytef*>(t.steps.data()), static_cast<uInt>(t.steps.size() * sizeof(TableStep))));
   CHECK(t.header.data_crc32 == z);
 }
 
 TEST_CASE("Header record of a generated table", "[gaingen][header]") {
   const ControllerConfig cfg = load_controller_config(kSmall);
   const GeneratedTable& t = small_table();
-  const fw::TableHeader& h = t.header;
+  const TableHeader& h = t.header;
   CHECK(h.magic == fw::kTableMagic);
   CHECK(h.format_version == fw::kTableFormatVersion);
   CHECK(h.n_steps == 200u);
@@ -71,7 +71,7 @@ TEST_CASE("Header record of a generated table", "[gaingen][header]") {
   CHECK(h.v_max_v == 40.0f);
   CHECK(h.config_hash == fw::crc32(t.canonical_config.data(), t.canonical_config.size()));
   CHECK(t.name == "small");
-  CHECK(t.bytes() == sizeof(fw::TableHeader) + 50 * 216);
+  CHECK(t.bytes() == sizeof(TableHeader) + 50 * 216);
 
   // The hash follows every effective value, and only those.
   ControllerConfig other = cfg;
@@ -86,14 +86,14 @@ TEST_CASE("Header record of a generated table", "[gaingen][header]") {
 TEST_CASE("The generated source, compiled, equals the in-memory table bit for bit", "[gaingen][emit]") {
   // tests/gaingen/CMakeLists.txt builds data/small.toml with repetita_add_gain_table.
   const GeneratedTable& t = small_table();
-  const fw::GainTable& c = tables::gaingen_small;
+  const GainTable& c = tables::gaingen_small;
   REQUIRE(c.header != nullptr);
   REQUIRE(c.steps != nullptr);
   CHECK(std::string(c.name) == "small");
-  CHECK(std::memcmp(c.header, &t.header, sizeof(fw::TableHeader)) == 0);
+  CHECK(std::memcmp(c.header, &t.header, sizeof(TableHeader)) == 0);
   REQUIRE(c.header->n_stored == t.steps.size());
-  CHECK(std::memcmp(c.steps, t.steps.data(), t.steps.size() * sizeof(fw::TableStep)) == 0);
-  CHECK(fw::crc32(c.steps, c.header->n_stored * sizeof(fw::TableStep)) == c.header->data_crc32);
+  CHECK(std::memcmp(c.steps, t.steps.data(), t.steps.size() * sizeof(TableStep)) == 0);
+  CHECK(fw::crc32(c.steps, c.header->n_stored * sizeof(TableStep)) == c.header->data_crc32);
 }
 
 TEST_CASE("Emission is deterministic and float literals round-trip", "[gaingen][emit]") {
@@ -127,7 +127,7 @@ TEST_CASE("Table steps hold the matrices of eqs. (16) and (25)", "[gaingen][gene
   const GeneratedTable& t = small_table();
   for (std::size_t i = 0; i < t.steps.size(); ++i) {
     const StepDetail& s = t.full[i * 4];
-    const fw::TableStep& f = t.steps[i];
+    const TableStep& f = t.steps[i];
     const Mat3 Mh = model::M(cfg.nominal, s.q_d);
     const Mat3 B_lower = cfg.sigma_s * Mh.inverse();
     const Mat3 A_lower = Mat3::Identity() - cfg.sigma_s * Mh.inverse() * model::N(cfg.nominal, s.q_d, s.qd_d);
@@ -191,8 +191,8 @@ TEST_CASE("Interpolation at the stride reproduces the full table within the repo
   CHECK(full.diag.max_rel_interp_error < 1e-6);  // stride 1: float rounding only
   double k_max = 0.0, k_err = 0.0, v_err = 0.0, mid_err = 0.0;
   for (int k = 0; k < 200; ++k) {
-    const fw::TableStep ip = interpolate(t.header, t.steps.data(), k);
-    const fw::TableStep& ref = full.steps[static_cast<std::size_t>(k)];
+    const TableStep ip = interpolate(t.header, t.steps.data(), k);
+    const TableStep& ref = full.steps[static_cast<std::size_t>(k)];
     k_max = std::max(k_max, k_of(ref).norm());
     const double e = (k_of(ip) - k_of(ref)).norm();
     k_err = std::max(k_err, e);
@@ -224,9 +224,9 @@ TEST_CASE("The paper's tables: closed loop stable for both recursions, within fl
       CHECK(t.diag.max_abs_V_d_v <= 40.0);
       if (ric == Riccati::kPaperForward) {
         // The build-time tables are exactly this generation.
-        const fw::GainTable& c = std::string(name) == "paper-95" ? tables::paper_95 : tables::paper_70;
-        CHECK(std::memcmp(c.header, &t.header, sizeof(fw::TableHeader)) == 0);
-        CHECK(std::memcmp(c.steps, t.steps.data(), t.steps.size() * sizeof(fw::TableStep)) == 0);
+        const GainTable& c = std::string(name) == "paper-95" ? tables::paper_95 : tables::paper_70;
+        CHECK(std::memcmp(c.header, &t.header, sizeof(TableHeader)) == 0);
+        CHECK(std::memcmp(c.steps, t.steps.data(), t.steps.size() * sizeof(TableStep)) == 0);
       }
     }
   }

@@ -52,9 +52,12 @@ int fail(const char* what, const char* detail = "") {
   return mcu::kExitUsage;
 }
 
+// The image instantiates only its table's joint count.
+constexpr int kJoints = pil::ImageTable::kJoints;
+using Record = pil::Record<kJoints>;
 constexpr std::size_t kChunk = 64;  // records per semihosting read
-pil::Record g_records[kChunk];      // .bss, not the stack
-fw::Controller g_controller;
+Record g_records[kChunk];           // .bss, not the stack
+fw::Controller<kJoints> g_controller;
 
 }  // namespace
 
@@ -71,10 +74,11 @@ int main() {
   if (in < 0) return fail("cannot open input ", argv[1]);
   pil::InputHeader h{};
   if (sh::read(in, &h, sizeof h) != static_cast<long>(sizeof h) || h.magic != pil::kInputMagic ||
-      h.version != pil::kInputVersion || h.record_bytes != sizeof(pil::Record))
-    return fail("expected a repetita-pil input (magic RPIN, version 1, 40-byte records): ", argv[1]);
+      h.version != pil::kInputVersion || h.record_bytes != sizeof(Record) ||
+      h.joint_count != static_cast<std::uint32_t>(kJoints))
+    return fail("expected a repetita-pil input (magic RPIN, version 2, this image's joint count): ", argv[1]);
 
-  const fw::GainTable& table = repetita::pil::image_table();
+  const pil::ImageTable& table = repetita::pil::image_table();
   if (g_controller.init(table, pil::settings_from(h)) != fw::TableError::kOk) return fail("table rejected by init()");
   if (!cost_only && h.table_crc32 != table.header->data_crc32)
     return fail("input was recorded for another table (CRC differs; 'cost-only' to replay it anyway)");
@@ -94,18 +98,18 @@ int main() {
     out.str("# calib_empty_counts=").u32(cal.empty_counts).str(" calib_loop_insns=").u32(cal.loop_insns);
     out.str(" calib_loop_counts=").u32(cal.loop_counts).str(" icount_shift=").str(argc > 3 ? argv[3] : "?").nl();
 
-    char line[pil::kLineChars];
+    char line[pil::line_chars(kJoints)];
     std::uint32_t done = 0;
     while (done < h.n_records) {
       const std::uint32_t left = h.n_records - done;
       const std::size_t want = left < kChunk ? left : kChunk;
-      const long got = sh::read(in, g_records, want * sizeof(pil::Record));
-      if (got != static_cast<long>(want * sizeof(pil::Record))) return fail("input shorter than its header says");
+      const long got = sh::read(in, g_records, want * sizeof(Record));
+      if (got != static_cast<long>(want * sizeof(Record))) return fail("input shorter than its header says");
       for (std::size_t i = 0; i < want; ++i) {
-        const fw::Measurement m = pil::measurement_from(g_records[i]);
+        const fw::Measurement<kJoints> m = pil::measurement_from(g_records[i]);
         __asm__ volatile("" ::: "memory");
         const std::uint32_t before = mcu::systick::now();
-        const fw::Command c = g_controller.tick(m, g_records[i].measured_period_s);
+        const fw::Command<kJoints> c = g_controller.tick(m, g_records[i].measured_period_s);
         const std::uint32_t after = mcu::systick::now();
         __asm__ volatile("" ::: "memory");
         const std::uint32_t counts = mcu::systick::elapsed(before, after);

@@ -22,6 +22,7 @@
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
+#include <type_traits>
 #include <cerrno>
 #include <cmath>
 #include <cstdint>
@@ -52,12 +53,17 @@ struct InputError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-const fw::GainTable& table() { return repetita::tables::paper_95; }
+// The replay's table and its joint count (the table the host build generated).
+using Table = std::remove_const_t<decltype(repetita::tables::paper_95)>;
+constexpr int kJoints = Table::kJoints;
+using Record = pil::Record<kJoints>;
+constexpr std::size_t kLineChars = pil::line_chars(kJoints);
+const Table& table() { return repetita::tables::paper_95; }
 
 struct Sample {
   double t_s;
-  double q_rad[fw::kJoints];
-  double qd_radps[fw::kJoints];
+  double q_rad[kJoints];
+  double qd_radps[kJoints];
 };
 
 // --- synth --------------------------------------------------------------------------
@@ -79,7 +85,7 @@ struct SynthOptions {
 // which is the paper's plant linearised along q_d with the nominal model as the truth;
 // the disturbance voltage xi enters like the motor voltage. State in double.
 std::vector<Sample> synthesize(const SynthOptions& o) {
-  const fw::TableHeader& h = *table().header;
+  const auto& h = *table().header;
   const double sigma = static_cast<double>(h.sigma_s);
   const auto n_ticks = static_cast<std::size_t>(std::llround(o.duration_s / sigma));
   const auto hold_ticks = static_cast<std::size_t>(std::max(1LL, std::llround(o.hold_s / sigma)));
@@ -87,25 +93,25 @@ std::vector<Sample> synthesize(const SynthOptions& o) {
   std::uniform_real_distribution<double> level(-o.disturbance_v, o.disturbance_v);
   std::normal_distribution<double> unit(0.0, 1.0);
 
-  fw::Controller ctl;
+  fw::Controller<kJoints> ctl;
   fw::Settings settings;
   settings.tdc_enabled = o.tdc;
   if (ctl.init(table(), settings) != fw::TableError::kOk) throw InputError("paper_95 table rejected by init()");
 
-  double e[fw::kJoints] = {0, 0, 0};
-  double ed[fw::kJoints] = {0, 0, 0};
-  double xi[fw::kJoints] = {0, 0, 0};
+  double e[kJoints] = {};
+  double ed[kJoints] = {};
+  double xi[kJoints] = {};
   std::vector<Sample> out;
   out.reserve(n_ticks);
   for (std::size_t k = 0; k < n_ticks; ++k) {
     if (k % hold_ticks == 0)
       for (double& x : xi) x = level(rng);
-    fw::TableStep ref{};
+    fw::TableStep<kJoints> ref{};
     fw::table_values_at(table(), static_cast<std::uint32_t>(k % h.n_steps), ref);
     Sample s{};
     s.t_s = static_cast<double>(k) * sigma;
-    fw::Measurement m{};
-    for (int j = 0; j < fw::kJoints; ++j) {
+    fw::Measurement<kJoints> m{};
+    for (int j = 0; j < kJoints; ++j) {
       // What the sensor reports, rounded to the float32 the controller consumes; the
       // CSV then carries exactly these values.
       m.q_rad[j] = static_cast<float>(ref.q_d_rad[j] - e[j] + o.noise_q_rad * unit(rng));
@@ -114,24 +120,24 @@ std::vector<Sample> synthesize(const SynthOptions& o) {
       s.qd_radps[j] = m.qd_radps[j];
     }
     m.timestamp_ns = static_cast<std::uint64_t>(std::llround(s.t_s * 1e9));
-    const fw::Command c = ctl.tick(m, h.sigma_s);
+    const fw::Command<kJoints> c = ctl.tick(m, h.sigma_s);
     if (c.faults != 0u) {
       std::ostringstream msg;
       msg << "synth: controller faulted (0x" << std::hex << c.faults << ") at tick " << std::dec << k;
       throw InputError(msg.str());
     }
     out.push_back(s);
-    double ed_next[fw::kJoints];
-    for (int i = 0; i < fw::kJoints; ++i) {
+    double ed_next[kJoints];
+    for (int i = 0; i < kJoints; ++i) {
       double acc = 0.0;
-      for (int j = 0; j < fw::kJoints; ++j) {
+      for (int j = 0; j < kJoints; ++j) {
         const double u_j = static_cast<double>(c.V_d_v[j]) - static_cast<double>(c.V_v[j]);
-        acc += static_cast<double>(ref.A_lower[i * fw::kJoints + j]) * ed[j] +
-               static_cast<double>(ref.B_lower[i * fw::kJoints + j]) * (u_j - xi[j]);
+        acc += static_cast<double>(ref.A_lower[i * kJoints + j]) * ed[j] +
+               static_cast<double>(ref.B_lower[i * kJoints + j]) * (u_j - xi[j]);
       }
       ed_next[i] = acc;
     }
-    for (int i = 0; i < fw::kJoints; ++i) {
+    for (int i = 0; i < kJoints; ++i) {
       e[i] += sigma * ed[i];
       ed[i] = ed_next[i];
     }
@@ -187,7 +193,7 @@ std::vector<Sample> read_csv(const std::string& path) {
                        ": expected 7 finite numbers (t_s, q0..q2 rad, qd0..qd2 rad/s), got '" + line + "'");
     Sample s{};
     s.t_s = v[0];
-    for (int j = 0; j < fw::kJoints; ++j) {
+    for (int j = 0; j < kJoints; ++j) {
       s.q_rad[j] = v[1 + j];
       s.qd_radps[j] = v[4 + j];
     }
@@ -202,24 +208,25 @@ std::vector<Sample> read_csv(const std::string& path) {
 
 struct Input {
   pil::InputHeader header{};
-  std::vector<pil::Record> records;
+  std::vector<Record> records;
 };
 
 Input pack(const std::vector<Sample>& samples, bool tdc, bool check_deadline, float tolerance_s) {
-  const fw::TableHeader& h = *table().header;
+  const auto& h = *table().header;
   Input in;
   in.header.magic = pil::kInputMagic;
   in.header.version = pil::kInputVersion;
   in.header.n_records = static_cast<std::uint32_t>(samples.size());
-  in.header.record_bytes = sizeof(pil::Record);
+  in.header.record_bytes = sizeof(Record);
   in.header.flags = (tdc ? pil::kFlagTdcEnabled : 0u) | (check_deadline ? pil::kFlagCheckDeadline : 0u);
   in.header.deadline_tolerance_s = tolerance_s;
   in.header.table_crc32 = h.data_crc32;
+  in.header.joint_count = static_cast<std::uint32_t>(kJoints);
   for (std::size_t k = 0; k < samples.size(); ++k) {
     const Sample& s = samples[k];
-    pil::Record r{};
+    Record r{};
     r.timestamp_ns = static_cast<std::uint64_t>(std::llround(s.t_s * 1e9));
-    for (int j = 0; j < fw::kJoints; ++j) {
+    for (int j = 0; j < kJoints; ++j) {
       r.q_rad[j] = static_cast<float>(s.q_rad[j]);
       r.qd_radps[j] = static_cast<float>(s.qd_radps[j]);
     }
@@ -234,7 +241,7 @@ void write_input(const std::string& path, const Input& in) {
   if (!out) throw InputError(path + ": cannot open for writing");
   out.write(reinterpret_cast<const char*>(&in.header), sizeof in.header);
   out.write(reinterpret_cast<const char*>(in.records.data()),
-            static_cast<std::streamsize>(in.records.size() * sizeof(pil::Record)));
+            static_cast<std::streamsize>(in.records.size() * sizeof(Record)));
   if (!out) throw InputError(path + ": write failed");
 }
 
@@ -244,11 +251,12 @@ Input read_input(const std::string& path) {
   Input in;
   f.read(reinterpret_cast<char*>(&in.header), sizeof in.header);
   if (!f || in.header.magic != pil::kInputMagic || in.header.version != pil::kInputVersion ||
-      in.header.record_bytes != sizeof(pil::Record))
-    throw InputError(path + ": expected a repetita-pil input (magic RPIN, version 1, 40-byte records)");
+      in.header.record_bytes != sizeof(Record) || in.header.joint_count != static_cast<std::uint32_t>(kJoints))
+    throw InputError(path + ": expected a repetita-pil input (magic RPIN, version " + std::to_string(pil::kInputVersion) +
+                     ", " + std::to_string(kJoints) + " joints, " + std::to_string(sizeof(Record)) + "-byte records)");
   in.records.resize(in.header.n_records);
   f.read(reinterpret_cast<char*>(in.records.data()),
-         static_cast<std::streamsize>(in.records.size() * sizeof(pil::Record)));
+         static_cast<std::streamsize>(in.records.size() * sizeof(Record)));
   if (!f) throw InputError(path + ": expected " + std::to_string(in.header.n_records) + " records, file is shorter");
   return in;
 }
@@ -256,31 +264,31 @@ Input read_input(const std::string& path) {
 // --- replay -------------------------------------------------------------------------
 
 void replay(const Input& in, const std::string& out_path, long perturb_tick) {
-  const fw::TableHeader& h = *table().header;
+  const auto& h = *table().header;
   if (in.header.table_crc32 != h.data_crc32) {
     char msg[160];
     std::snprintf(msg, sizeof msg, "input recorded for table crc %08x, this build's paper_95 has %08x",
                   in.header.table_crc32, h.data_crc32);
     throw InputError(msg);
   }
-  fw::Controller ctl;
+  fw::Controller<kJoints> ctl;
   if (ctl.init(table(), pil::settings_from(in.header)) != fw::TableError::kOk)
     throw InputError("paper_95 table rejected by init()");
   std::FILE* f = std::fopen(out_path.c_str(), "w");
   if (f == nullptr) throw InputError(out_path + ": cannot open for writing");
   std::fprintf(f, "# repetita-pil side=host table=%s table_crc32=%08x n=%u flags=%u\n", table().name,
                h.data_crc32, in.header.n_records, in.header.flags);
-  char line[pil::kLineChars + 2];
+  char line[kLineChars + 2];
   for (std::size_t k = 0; k < in.records.size(); ++k) {
-    pil::Record r = in.records[k];
+    Record r = in.records[k];
     if (static_cast<long>(k) == perturb_tick) {
       // One unit in the last place on joint 0's position: shows the comparison sees it.
       r.q_rad[0] = std::nextafter(r.q_rad[0], 10.0f);
     }
-    const fw::Command c = ctl.tick(pil::measurement_from(r), r.measured_period_s);
+    const fw::Command<kJoints> c = ctl.tick(pil::measurement_from(r), r.measured_period_s);
     pil::format_line(c, line);
-    line[pil::kLineChars] = '\n';
-    std::fwrite(line, 1, pil::kLineChars + 1, f);
+    line[kLineChars] = '\n';
+    std::fwrite(line, 1, kLineChars + 1, f);
   }
   if (std::fclose(f) != 0) throw InputError(out_path + ": write failed");
 }
@@ -310,10 +318,10 @@ Output read_output(const std::string& path) {
       }
       continue;
     }
-    if (line.size() < pil::kLineChars)
+    if (line.size() < kLineChars)
       throw InputError(path + ":" + std::to_string(line_no) + ": expected 12 hex fields, got '" + line + "'");
-    o.lines.push_back(line.substr(0, pil::kLineChars));
-    const auto semi = line.find(" ; ", pil::kLineChars);
+    o.lines.push_back(line.substr(0, kLineChars));
+    const auto semi = line.find(" ; ", kLineChars);
     if (semi != std::string::npos) o.counts.push_back(static_cast<std::uint32_t>(std::stoul(line.substr(semi + 3))));
   }
   return o;

@@ -35,6 +35,7 @@
 #include <time.h>
 
 #include <algorithm>
+#include <type_traits>
 #include <cerrno>
 #include <cmath>
 #include <csignal>
@@ -55,9 +56,13 @@ using can::monotonic_now_ns;
 volatile std::sig_atomic_t g_signal = 0;
 void on_signal(int s) { g_signal = s; }
 
-const fw::GainTable* find_table(const std::string& name) {
+// The joint count comes from the compiled-in tables (generated for the robot model).
+using Table = std::remove_const_t<decltype(repetita::tables::paper_95)>;
+constexpr int kJoints = Table::kJoints;
+
+const Table* find_table(const std::string& name) {
   namespace tb = repetita::tables;
-  for (const fw::GainTable* t :
+  for (const Table* t :
        {&tb::paper_95, &tb::paper_70, &tb::real_95, &tb::real_95_delay, &tb::real_70, &tb::real_70_delay}) {
     if (name == t->name) return t;
   }
@@ -178,7 +183,7 @@ int main(int argc, char** argv) {
   app.add_option("--out", out_dir, "output directory")->required();
   CLI11_PARSE(app, argc, argv);
 
-  const fw::GainTable* table = find_table(table_name);
+  const Table* table = find_table(table_name);
   if (table == nullptr) {
     std::fprintf(stderr, "repetita-ctrl: --table: expected paper-95, paper-70, real-95, real-95-delay, real-70 or real-70-delay, got '%s'\n", table_name.c_str());
     return 2;
@@ -186,7 +191,7 @@ int main(int argc, char** argv) {
   const bool realtime = mode == "realtime";
   settings.tdc_enabled = !no_tdc;
   settings.check_deadline = true;
-  fw::Controller ctl;
+  fw::Controller<kJoints> ctl;
   const fw::TableError te = ctl.init(*table, settings);
   if (te != fw::TableError::kOk) {
     std::fprintf(stderr, "repetita-ctrl: table %s rejected: %s\n", table->name, fw::table_error_name(te));
@@ -233,8 +238,8 @@ int main(int argc, char** argv) {
     bo.feedback_timeout_s = realtime ? feedback_timeout_s * time_scale : feedback_timeout_s;
     bo.inject_every = inject_every;
     bo.measure_times = realtime;
-    repetita::ctrl::CanBoard<can::SocketCan, LockEnv> lock_board(*bus, lock_env, bo);
-    repetita::ctrl::CanBoard<can::SocketCan, RealtimeEnv> rt_board(*bus, rt_env, bo);
+    repetita::ctrl::CanBoard<kJoints, can::SocketCan, LockEnv> lock_board(*bus, lock_env, bo);
+    repetita::ctrl::CanBoard<kJoints, can::SocketCan, RealtimeEnv> rt_board(*bus, rt_env, bo);
 
     // Start-up: NMT Start to all until every drive's heartbeat says operational.
     send_heartbeat(can::NmtState::kBootUp);
@@ -279,12 +284,12 @@ int main(int argc, char** argv) {
     long long missed = 0, fault_countdown = -1, done_ticks = 0;
     std::uint32_t reported_faults = 0;
     std::uint64_t next_hb = monotonic_now_ns() + 100'000'000u;
-    fw::TableStep step{};
+    fw::TableStep<kJoints> step{};
     const std::uint64_t t_start = monotonic_now_ns();
     for (long long k = 0; k <= ticks && g_signal == 0; ++k) {
-      const fw::LoopResult r = realtime ? fw::run_one_tick(ctl, rt_board) : fw::run_one_tick(ctl, lock_board);
+      const fw::LoopResult<kJoints> r = realtime ? fw::run_one_tick(ctl, rt_board) : fw::run_one_tick(ctl, lock_board);
       ++done_ticks;
-      const hal::EncoderSample& s = realtime ? rt_board.last_sample() : lock_board.last_sample();
+      const hal::EncoderSample<kJoints>& s = realtime ? rt_board.last_sample() : lock_board.last_sample();
       const std::uint64_t fb_done = realtime ? rt_board.feedback_done_ns() : lock_board.feedback_done_ns();
       const std::uint64_t w_done = realtime ? rt_board.write_done_ns() : lock_board.write_done_ns();
       const std::uint64_t sync_ns = realtime ? rt_board.sync_sent_ns() : lock_board.sync_sent_ns();
@@ -297,7 +302,7 @@ int main(int argc, char** argv) {
       repetita::trace::TraceRow row{};
       row.t_s = static_cast<double>(k) * sigma_s;
       fw::table_values_at(*table, r.command.phase, step);
-      for (int j = 0; j < 3; ++j) {
+      for (int j = 0; j < kJoints; ++j) {
         row.q_d_rad[j] = static_cast<double>(step.q_d_rad[j]);
         row.q_rad[j] = static_cast<double>(s.q_rad[j]);
         row.e_rad[j] = static_cast<double>(r.command.e_rad[j]);

@@ -72,6 +72,7 @@ struct LawVariant {
 
 template <int N>
 struct TableHeader {
+  static constexpr int kJoints = N;
   std::uint32_t magic;           // kTableMagic
   std::uint32_t format_version;  // kTableFormatVersion
   std::uint32_t joint_count;     // N: must equal the controller's
@@ -89,6 +90,7 @@ struct TableHeader {
 // What the firmware is given: a header and its data, both in flash.
 template <int N>
 struct GainTable {
+  static constexpr int kJoints = N;
   const TableHeader<N>* header;
   const TableStep<N>* steps;
   const char* name;  // e.g. "paper-95"; for logs and --table lookup

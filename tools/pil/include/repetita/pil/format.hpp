@@ -3,9 +3,10 @@
 // two output files can be compared byte for byte.
 //
 // Input (binary, little-endian, written by `repetita-pil pack`): InputHeader, then
-// n_records Records. Values are the float32 the controller consumes, so host and target
-// start from identical bits. Output (text): '#' header lines, then one line per tick:
-//     <phase> <faults> <status> <V0> <V1> <V2> <u1_0> <u1_1> <u1_2> <u2_0> <u2_1> <u2_2>
+// n_records Records<N> for an arm of N joints. Values are the float32 the controller
+// consumes, so host and target start from identical bits. Output (text): '#' header
+// lines, then one line per tick:
+//     <phase> <faults> <status> <V_0..V_N-1> <u1_0..u1_N-1> <u2_0..u2_N-1>
 // as 8-digit hex (floats as their IEEE-754 bit patterns). The target appends
 // " ; <systick counts>" (the cost of that tick() call), which comparisons ignore.
 #pragma once
@@ -18,7 +19,7 @@
 namespace repetita::pil {
 
 inline constexpr std::uint32_t kInputMagic = 0x4E495052u;  // "RPIN" little-endian
-inline constexpr std::uint32_t kInputVersion = 1u;
+inline constexpr std::uint32_t kInputVersion = 2u;  // 2: the joint count in the header
 
 enum InputFlags : std::uint32_t {
   kFlagTdcEnabled = 1u << 0,
@@ -33,18 +34,19 @@ struct InputHeader {
   std::uint32_t flags;          // InputFlags
   float deadline_tolerance_s;   // fw::Settings::deadline_tolerance_s
   std::uint32_t table_crc32;    // data_crc32 of the table the replay expects
-  std::uint32_t reserved;
+  std::uint32_t joint_count;    // N of the records and of the table
 };
 static_assert(sizeof(InputHeader) == 32, "InputHeader must be unpadded");
 
+template <int N>
 struct Record {
   std::uint64_t timestamp_ns;   // measurement time (must advance)
-  float q_rad[fw::kJoints];
-  float qd_radps[fw::kJoints];
+  float q_rad[N];
+  float qd_radps[N];
   float measured_period_s;      // what the tick source would report
   std::uint32_t reserved;
 };
-static_assert(sizeof(Record) == 40, "Record must be unpadded");
+static_assert(sizeof(Record<3>) == 40, "Record must be unpadded");
 
 inline fw::Settings settings_from(const InputHeader& h) {
   fw::Settings s{};
@@ -54,9 +56,10 @@ inline fw::Settings settings_from(const InputHeader& h) {
   return s;
 }
 
-inline fw::Measurement measurement_from(const Record& r) {
-  fw::Measurement m{};
-  for (int j = 0; j < fw::kJoints; ++j) {
+template <int N>
+fw::Measurement<N> measurement_from(const Record<N>& r) {
+  fw::Measurement<N> m{};
+  for (int j = 0; j < N; ++j) {
     m.q_rad[j] = r.q_rad[j];
     m.qd_radps[j] = r.qd_radps[j];
   }
@@ -64,21 +67,23 @@ inline fw::Measurement measurement_from(const Record& r) {
   return m;
 }
 
-inline constexpr std::size_t kFieldsPerLine = 12;
-inline constexpr std::size_t kLineChars = kFieldsPerLine * 9 - 1;  // 12 fields, 11 spaces
+constexpr std::size_t fields_per_line(int joints) { return 3u + 3u * static_cast<std::size_t>(joints); }
+constexpr std::size_t line_chars(int joints) { return fields_per_line(joints) * 9 - 1; }  // fields + spaces
 
-// Writes the kLineChars characters of one output line into `out` (no newline, no
+// Writes the line_chars(N) characters of one output line into `out` (no newline, no
 // terminator: the caller ends the line).
-inline void format_line(const fw::Command& c, char* out) {
+template <int N>
+void format_line(const fw::Command<N>& c, char* out) {
   static constexpr char kHex[] = "0123456789abcdef";
+  constexpr std::size_t kFieldsPerLine = fields_per_line(N);
   std::uint32_t words[kFieldsPerLine];
   words[0] = c.phase;
   words[1] = c.faults;
   words[2] = c.status;
-  for (int j = 0; j < fw::kJoints; ++j) {
+  for (int j = 0; j < N; ++j) {
     std::memcpy(&words[3 + j], &c.V_v[j], 4);
-    std::memcpy(&words[6 + j], &c.u1_v[j], 4);
-    std::memcpy(&words[9 + j], &c.u2_v[j], 4);
+    std::memcpy(&words[3 + N + j], &c.u1_v[j], 4);
+    std::memcpy(&words[3 + 2 * N + j], &c.u2_v[j], 4);
   }
   for (std::size_t i = 0; i < kFieldsPerLine; ++i) {
     for (int nibble = 0; nibble < 8; ++nibble)
