@@ -1,4 +1,7 @@
 # repetita_add_gain_table(NAME <symbol> CONFIG <controller.toml>)
+# repetita_add_gain_table(NAME <symbol> SYNTHETIC_JOINTS <n>)
+#   the second form: a synthetic table of n joints (random finite values, 20000 steps
+#   stored every 20), for the size and the tick cost of an arm no robot file has yet.
 #
 # Runs repetita-gaingen at build time on CONFIG and yields the static library
 # `repetita_table_<NAME>` (alias `repetita::table::<NAME>`) defining
@@ -14,16 +17,18 @@ set(REPETITA_GAINGEN_EXECUTABLE "" CACHE FILEPATH
   "Prebuilt host repetita-gaingen (for cross builds); empty: use the project's target")
 
 function(repetita_add_gain_table)
-  cmake_parse_arguments(PARSE_ARGV 0 ARG "" "NAME;CONFIG" "")
-  if(NOT ARG_NAME OR NOT ARG_CONFIG)
-    message(FATAL_ERROR "repetita_add_gain_table: NAME and CONFIG are required")
+  cmake_parse_arguments(PARSE_ARGV 0 ARG "" "NAME;CONFIG;SYNTHETIC_JOINTS" "")
+  if(NOT ARG_NAME OR (NOT ARG_CONFIG AND NOT ARG_SYNTHETIC_JOINTS))
+    message(FATAL_ERROR "repetita_add_gain_table: NAME and CONFIG (or SYNTHETIC_JOINTS) are required")
   endif()
   if(NOT ARG_NAME MATCHES "^[A-Za-z_][A-Za-z0-9_]*$")
     message(FATAL_ERROR "repetita_add_gain_table: NAME '${ARG_NAME}' must be a C++ identifier")
   endif()
-  get_filename_component(config "${ARG_CONFIG}" ABSOLUTE)
-  if(NOT EXISTS "${config}")
-    message(FATAL_ERROR "repetita_add_gain_table(${ARG_NAME}): CONFIG ${config} does not exist")
+  if(ARG_CONFIG)
+    get_filename_component(config "${ARG_CONFIG}" ABSOLUTE)
+    if(NOT EXISTS "${config}")
+      message(FATAL_ERROR "repetita_add_gain_table(${ARG_NAME}): CONFIG ${config} does not exist")
+    endif()
   endif()
 
   if(REPETITA_GAINGEN_EXECUTABLE)
@@ -41,14 +46,25 @@ function(repetita_add_gain_table)
   set(hdr "${dir}/include/repetita/tables/${ARG_NAME}.hpp")
   set(report "${dir}/${ARG_NAME}.json")
   set(depfile "${dir}/${ARG_NAME}.d")
-  add_custom_command(
-    OUTPUT "${src}" "${hdr}" "${report}"
-    COMMAND "${generator}" --config "${config}" --out "${src}" --header "${hdr}"
-            --symbol "${ARG_NAME}" --report "${report}" --depfile "${depfile}"
-    DEPENDS "${config}" ${generator_dep}
-    DEPFILE "${depfile}"
-    COMMENT "Generating gain table ${ARG_NAME} from ${ARG_CONFIG}"
-    VERBATIM)
+  if(ARG_SYNTHETIC_JOINTS)
+    set(report "")
+    add_custom_command(
+      OUTPUT "${src}" "${hdr}"
+      COMMAND "${generator}" --synthetic-joints ${ARG_SYNTHETIC_JOINTS} --out "${src}" --header "${hdr}"
+              --symbol "${ARG_NAME}"
+      DEPENDS ${generator_dep}
+      COMMENT "Generating synthetic ${ARG_SYNTHETIC_JOINTS}-joint gain table ${ARG_NAME}"
+      VERBATIM)
+  else()
+    add_custom_command(
+      OUTPUT "${src}" "${hdr}" "${report}"
+      COMMAND "${generator}" --config "${config}" --out "${src}" --header "${hdr}"
+              --symbol "${ARG_NAME}" --report "${report}" --depfile "${depfile}"
+      DEPENDS "${config}" ${generator_dep}
+      DEPFILE "${depfile}"
+      COMMENT "Generating gain table ${ARG_NAME} from ${ARG_CONFIG}"
+      VERBATIM)
+  endif()
 
   add_library(repetita_table_${ARG_NAME} STATIC "${src}" "${hdr}")
   add_library(repetita::table::${ARG_NAME} ALIAS repetita_table_${ARG_NAME})

@@ -101,7 +101,7 @@ TEST_CASE("Feedback: ranges, NaN, unknown nodes, wrong length", "[can][codec]") 
   CHECK(encode(1, DriveFeedback{0, kInf, 0, 1}, f).status == CodecStatus::kNotFinite);
   CHECK(encode(1, DriveFeedback{0, 0, 4, 1}, f).status == CodecStatus::kOutOfRange);
   CHECK(encode(1, DriveFeedback{0, 0, 0, 0}, f).status == CodecStatus::kOutOfRange);
-  CHECK(encode(4, DriveFeedback{0, 0, 0, 1}, f).status == CodecStatus::kUnknownId);
+  CHECK(encode(8, DriveFeedback{0, 0, 0, 1}, f).status == CodecStatus::kUnknownId);  // no drive node
   CHECK(encode(kControllerNode, DriveFeedback{0, 0, 0, 1}, f).status == CodecStatus::kUnknownId);
 
   std::uint8_t node = 0;

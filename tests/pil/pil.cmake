@@ -137,6 +137,27 @@ foreach(entry IN LISTS REPETITA_PIL_COST_VARIANTS)
   set_tests_properties(pil.${table}.cost PROPERTIES FIXTURES_REQUIRED pil_${table}_target)
 endforeach()
 
+# --- Another arm: the core for 6 joints ---------------------------------------------------
+# A synthetic 6-joint table of the paper table's layout (20000 steps stored every 20, random
+# finite values: no 6-joint robot file exists yet). The image links only Controller<6>; its
+# link proves it fits the part (the linker script's regions) and its size report says by
+# how much; the synthetic replay measures the 6-joint tick's cost.
+if(NOT TARGET repetita_table_synthetic_6)
+  repetita_add_gain_table(NAME synthetic_6 SYNTHETIC_JOINTS 6)
+endif()
+repetita_pil_image(mcu_pil_synthetic_6 synthetic_6)
+set(vdir ${dir}/synthetic_6)
+file(MAKE_DIRECTORY ${vdir})
+add_test(NAME pil.synthetic_6.target_run COMMAND mcu_pil_synthetic_6
+  -icount shift=${REPETITA_PIL_ICOUNT_SHIFT},align=off,sleep=off
+  -append "synthetic ${vdir}/target.txt ${REPETITA_PIL_ICOUNT_SHIFT} 2000")
+set_tests_properties(pil.synthetic_6.target_run PROPERTIES FIXTURES_SETUP pil_synthetic_6_target
+  PASS_REGULAR_EXPRESSION "pil: 2000 synthetic ticks of 6 joints, 0 with faults")
+add_test(NAME pil.synthetic_6.cost COMMAND ${REPETITA_PIL_TOOL} cost ${vdir}/target.txt
+  --max-insns 1e9 --json ${vdir}/cost.json)
+set_tests_properties(pil.synthetic_6.cost PROPERTIES FIXTURES_REQUIRED pil_synthetic_6_target)
+add_test(NAME pil.synthetic_6.size COMMAND ${CMAKE_COMMAND} -E cat $<TARGET_FILE_DIR:mcu_pil_synthetic_6>/mcu_pil_synthetic_6.size.json)
+
 get_property(_pil_tests DIRECTORY PROPERTY TESTS)
 foreach(t IN LISTS _pil_tests)
   if(t MATCHES "^pil\\.")

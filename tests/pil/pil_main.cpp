@@ -4,6 +4,9 @@
 //
 //   qemu-system-arm ... -kernel mcu_pil.elf -icount shift=5,align=off,sleep=off
 //       -append "<input.bin> <output.txt> <icount shift> [cost-only]"
+//   ... -append "synthetic <output.txt> <icount shift> <ticks>"
+// The second form needs no recording: the image ticks its own table with measurements
+// a little off the desired trajectory (cost of an arm no SIL run exists for yet).
 //
 // The table is a build parameter: tests/pil/pil.cmake builds one image per table
 // (mcu_pil: paper_95; mcu_pil_<table>: the realistic variants) from this one source,
@@ -59,6 +62,61 @@ constexpr std::size_t kChunk = 64;  // records per semihosting read
 Record g_records[kChunk];           // .bss, not the stack
 fw::Controller<kJoints> g_controller;
 
+std::uint32_t parse_u32(const char* s) {
+  std::uint32_t v = 0;
+  for (; *s >= '0' && *s <= '9'; ++s) v = v * 10u + static_cast<std::uint32_t>(*s - '0');
+  return *s == '\0' ? v : 0u;
+}
+
+// Ticks the image's table for `ticks` periods with q = q_d + w, qd = qd_d - w (w a small
+// wiggle, 1e-5 rad x 0..15): the law runs on every tick, its cost goes to the output.
+int run_synthetic(int argc, char** argv) {
+  if (argc < 5) return fail("usage: -append \"synthetic <output.txt> <icount shift> <ticks>\"");
+  const std::uint32_t ticks = parse_u32(argv[4]);
+  if (ticks == 0u) return fail("expected a number of ticks > 0 as the 4th word, got ", argv[4]);
+  const pil::ImageTable& table = repetita::pil::image_table();
+  fw::Settings settings{};
+  settings.check_deadline = false;
+  if (g_controller.init(table, settings) != fw::TableError::kOk) return fail("table rejected by init()");
+  const int out_handle = sh::open(argv[2], sh::Mode::kWrite);
+  if (out_handle < 0) return fail("cannot open output ", argv[2]);
+  const mcu::cost::Calibration cal = mcu::cost::calibrate();
+  std::uint32_t faulted_ticks = 0u;
+  {
+    mcu::Writer out(out_handle);
+    out.str("# repetita-pil side=target table=").str(table.name).str(" table_crc32=").hex32(table.header->data_crc32);
+    out.str(" n=").u32(ticks).str(" joints=").u32(static_cast<std::uint32_t>(kJoints)).str(" mode=synthetic").nl();
+    out.str("# calib_empty_counts=").u32(cal.empty_counts).str(" calib_loop_insns=").u32(cal.loop_insns);
+    out.str(" calib_loop_counts=").u32(cal.loop_counts).str(" icount_shift=").str(argv[3]).nl();
+    char line[pil::line_chars(kJoints)];
+    static fw::TableStep<kJoints> step;  // .bss: a 7-joint step is ~1 KB
+    fw::Measurement<kJoints> m{};
+    for (std::uint32_t k = 0; k < ticks; ++k) {
+      fw::table_values_at(table, k % table.header->n_steps, step);
+      const float wiggle = 1e-5f * static_cast<float>(k & 15u);
+      for (int j = 0; j < kJoints; ++j) {
+        m.q_rad[j] = step.q_d_rad[j] + wiggle;
+        m.qd_radps[j] = step.qd_d_radps[j] - wiggle;
+      }
+      m.timestamp_ns = 1'000'000ull * (k + 1u);
+      __asm__ volatile("" ::: "memory");
+      const std::uint32_t before = mcu::systick::now();
+      const fw::Command<kJoints> c = g_controller.tick(m, table.header->sigma_s);
+      const std::uint32_t after = mcu::systick::now();
+      __asm__ volatile("" ::: "memory");
+      if (c.faults != 0u) ++faulted_ticks;
+      pil::format_line(c, line);
+      out.raw(line, sizeof line).str(" ; ").u32(mcu::systick::elapsed(before, after)).nl();
+    }
+    if (!out.flush()) return fail("writing the output failed: ", argv[2]);
+  }
+  sh::close(out_handle);
+  mcu::Writer log;
+  log.str("pil: ").u32(ticks).str(" synthetic ticks of ").u32(static_cast<std::uint32_t>(kJoints));
+  log.str(" joints, ").u32(faulted_ticks).str(" with faults").nl();
+  return faulted_ticks == 0u ? 0 : 1;
+}
+
 }  // namespace
 
 int main() {
@@ -69,6 +127,8 @@ int main() {
   if (argc < 3) return fail("usage: -append \"<input.bin> <output.txt> [icount shift] [cost-only]\"");
   const bool cost_only = argc > 4 && std::strcmp(argv[4], "cost-only") == 0;
   if (argc > 4 && !cost_only) return fail("expected 'cost-only' as the 4th word, got ", argv[4]);
+
+  if (std::strcmp(argv[1], "synthetic") == 0) return run_synthetic(argc, argv);
 
   const int in = sh::open(argv[1], sh::Mode::kReadBinary);
   if (in < 0) return fail("cannot open input ", argv[1]);

@@ -318,10 +318,14 @@ Output read_output(const std::string& path) {
       }
       continue;
     }
-    if (line.size() < kLineChars)
-      throw InputError(path + ":" + std::to_string(line_no) + ": expected 12 hex fields, got '" + line + "'");
-    o.lines.push_back(line.substr(0, kLineChars));
-    const auto semi = line.find(" ; ", kLineChars);
+    // 3 + 3N hex fields (phase, faults, status, V, u1, u2) for an arm of N joints, then
+    // on the target " ; <counts>".
+    const auto semi = line.find(" ; ");
+    const std::string fields = line.substr(0, semi);
+    const std::size_t n_fields = (fields.size() + 1) / 9;
+    if ((fields.size() + 1) % 9 != 0 || n_fields < pil::fields_per_line(1) || (n_fields - 3) % 3 != 0)
+      throw InputError(path + ":" + std::to_string(line_no) + ": expected 3 + 3N hex fields, got '" + line + "'");
+    o.lines.push_back(fields);
     if (semi != std::string::npos) o.counts.push_back(static_cast<std::uint32_t>(std::stoul(line.substr(semi + 3))));
   }
   return o;

@@ -66,7 +66,7 @@ void validate(const Trajectory& tr, double sigma_s, const std::string& file) {
     fail(file, "trajectory.period_s", "a number > 0", num(tr.period_s));
   }
 
-  // Period a whole number of sampling periods (DESIGN item 4), within 1e-9 relative.
+  // Period a whole number of sampling periods (docs/design.md §2.4), within 1e-9 relative.
   const double steps = tr.period_s / sigma_s;
   const double n = std::round(steps);
   if (n < 2.0 || std::abs(steps - n) > 1e-9 * n) {

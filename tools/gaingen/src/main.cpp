@@ -2,6 +2,8 @@
 //   repetita-gaingen --config gains/paper-95.toml --out paper_95.cpp
 //       [--header include/repetita/tables/paper_95.hpp] [--symbol paper_95]
 //       [--report paper_95.json] [--dump-csv paper_95.csv] [--depfile paper_95.d]
+//   repetita-gaingen --synthetic-joints 6 --out synthetic_6.cpp [--header ...] [--symbol ...]
+//       a synthetic table (random finite values) of that joint count, for sizes and costs
 // Exit status: 0 ok, 2 bad configuration or usage (one line on stderr), 1 I/O error.
 #include "repetita/gaingen/config.hpp"
 #include "repetita/gaingen/emit.hpp"
@@ -48,7 +50,19 @@ std::string depfile_escape(const std::string& path) {
 int main(int argc, char** argv) {
   CLI::App app{"repetita-gaingen: DLQ gain table (eqs. 10, 16, 34-35) from a controller configuration"};
   std::string config_path, out_path, header_path, symbol, report_path, csv_path, depfile_path;
-  app.add_option("--config", config_path, "controller configuration (gains/*.toml)")->required();
+  int synthetic_joints = 0;
+  std::uint32_t synthetic_steps = 20000u, synthetic_stride = 20u, synthetic_seed = 1234u;
+  auto* config_opt = app.add_option("--config", config_path, "controller configuration (gains/*.toml)");
+  auto* synthetic_opt =
+      app.add_option("--synthetic-joints", synthetic_joints,
+                     "instead of --config: a synthetic table (random values, no robot) of this joint count")
+          ->check(CLI::Range(repetita::fw::kMinJoints, repetita::fw::kMaxJoints));
+  config_opt->excludes(synthetic_opt);
+  app.add_option("--synthetic-steps", synthetic_steps, "synthetic table: steps in one period")
+      ->check(CLI::Range(1u, 10'000'000u))->needs(synthetic_opt)->capture_default_str();
+  app.add_option("--synthetic-stride", synthetic_stride, "synthetic table: every stride-th step stored (divides the steps)")
+      ->check(CLI::Range(1u, 10'000'000u))->needs(synthetic_opt)->capture_default_str();
+  app.add_option("--synthetic-seed", synthetic_seed, "synthetic table: random seed")->needs(synthetic_opt)->capture_default_str();
   app.add_option("--out", out_path, "C++ source to write")->required();
   app.add_option("--header", header_path, "header declaring the table symbol (repetita/tables/<symbol>.hpp)");
   app.add_option("--symbol", symbol, "C++ name of the table in namespace repetita::tables (default: from the file name)");
@@ -66,6 +80,28 @@ int main(int argc, char** argv) {
     if (e.get_exit_code() == 0) return app.exit(e);
     std::cerr << "repetita-gaingen: " << e.what() << " (see --help)\n";
     return 2;
+  }
+
+  if (config_path.empty() && synthetic_joints == 0) {
+    std::cerr << "repetita-gaingen: --config or --synthetic-joints is required (see --help)\n";
+    return 2;
+  }
+  if (synthetic_joints != 0) {
+    if (synthetic_steps % synthetic_stride != 0u) {
+      std::cerr << "repetita-gaingen: --synthetic-stride: expected a divisor of --synthetic-steps (" << synthetic_steps
+                << "), got " << synthetic_stride << "\n";
+      return 2;
+    }
+    try {
+      if (symbol.empty()) symbol = "synthetic_" + std::to_string(synthetic_joints);
+      write_file(out_path, repetita::gaingen::emit_synthetic_source(synthetic_joints, synthetic_steps, synthetic_stride,
+                                                                    synthetic_seed, symbol, symbol));
+      if (!header_path.empty()) write_file(header_path, repetita::gaingen::emit_header(symbol, synthetic_joints));
+    } catch (const std::exception& e) {
+      std::cerr << "repetita-gaingen: " << e.what() << "\n";
+      return 1;
+    }
+    return 0;
   }
 
   try {

@@ -5,6 +5,7 @@
 
 #include "repetita/gaingen/generate.hpp"
 
+#include <cstdint>
 #include <string>
 
 namespace repetita::gaingen {
@@ -15,9 +16,15 @@ namespace repetita::gaingen {
 std::string emit_source(const GeneratedTable& t, const std::string& symbol, const std::string& config_name);
 
 // `repetita/tables/<symbol>.hpp`: declares the symbol.
-std::string emit_header(const std::string& symbol);
+std::string emit_header(const std::string& symbol, int joints = kJoints);
 
 // The --report JSON (keys: see README of tools/gaingen / the issue).
+// A synthetic table of `joints` joints (random finite values of realistic magnitude,
+// fw::testing::make_random_table): for the size and tick cost of an arm no robot file
+// describes yet (the 6-joint MCU image). Throws std::invalid_argument on a bad count.
+std::string emit_synthetic_source(int joints, std::uint32_t n_steps, std::uint32_t stride, std::uint32_t seed,
+                                  const std::string& name, const std::string& symbol);
+
 std::string report_json(const GeneratedTable& t);
 
 // One row per full-resolution step: k, t_s, K (18, row-major), V_d (3).
