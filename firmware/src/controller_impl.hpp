@@ -174,7 +174,7 @@ Command<N> Controller<N>::tick_without_measurement() {
 }
 
 template <int N>
-std::uint32_t Controller<N>::sample_faults(const Measurement<N>& m, float measured_period_s) const {
+REPETITA_FW_INLINE std::uint32_t Controller<N>::sample_faults(const Measurement<N>& m, float measured_period_s) const {
   std::uint32_t bad = kFaultNone;
   if (!detail::all_finite(m.q_rad, N) || !detail::all_finite(m.qd_radps, N)) bad |= kFaultNonFiniteMeasurement;
   if (variant_->current_lag == static_cast<std::uint32_t>(CurrentLag::kMeasured) &&
@@ -214,24 +214,24 @@ Command<N> Controller<N>::law(const Measurement<N>& m) {
 
   // (15) the table step at phase k and the tracking error x_k against it.
   const typename TableCursor<N>::Bracket at_k = cursor_.bracket(k);
-  TableStep<N> now;
-  cursor_.step_at(at_k, now);
+  const std::uint32_t now_slot = 1u - s_.previous_slot;
+  TableStep<N>& now = s_.steps[now_slot];
+  cursor_.step_at(at_k, now, D == DisturbanceEstimator::kObserver);
   float x[kStates];
   cursor_.tracking_error(at_k, m, x);
   if (!s_.started) {
     // x_{-1} = x_0, u_{-1} = 0; step -1 of the periodic table is phase k-1 mod N.
-    TableStep<N> before;
-    cursor_.step_at(cursor_.previous(k), before);
-    s_.disturbance.start(x, before);
+    cursor_.step_at(cursor_.previous(k), s_.steps[s_.previous_slot]);
+    s_.disturbance.start(x);
     s_.inputs.start();
     s_.current_lag.start(m.qd_radps);
   }
 
-  // (25) the disturbance estimate from the input that acted over [k-1, k], and the
-  // state to feed back (x_k, or the observer's x^_k).
+  // (25) the disturbance estimate from the model of step k-1 and the input that acted
+  // over [k-1, k], and the state to feed back (x_k, or the observer's x^_k).
   float x_fb[kStates];
   float d[N];
-  s_.disturbance.template update<D>(x, s_.inputs.template acted_input<kLateDrive>(), sigma_s_,
+  s_.disturbance.template update<D>(x, s_.previous_step(), s_.inputs.template acted_input<kLateDrive>(), sigma_s_,
                                     settings_.tdc_enabled, x_fb, d);
 
   // The joint velocity as the estimate sees it, and the armature current now.
@@ -258,7 +258,7 @@ Command<N> Controller<N>::law(const Measurement<N>& m) {
       if constexpr (kLagInverted)
         i_now[j] = s_.current_lag.advance(j, i_now[j], s_.inputs.last_voltage()[j], qd_now[j]);
     }
-    cursor_.step_at(cursor_.next(k), next);
+    cursor_.step_at(cursor_.bracket(cursor_.next(k)), next, false);  // K, V_d, pinvB only
     command_step = &next;
   }
   const TableStep<N>& cmd = *command_step;
@@ -318,8 +318,10 @@ Command<N> Controller<N>::law(const Measurement<N>& m) {
   c.saturated = (status & kStatusVoltageLimitAny) != 0u;
   c.faults = faults_;
 
-  // For (25) at k+1: x_k, the model of step k, the input really applied.
-  s_.disturbance.remember(x, now);
+  // For (25) at k+1: x_k, the model of step k (its slot becomes the previous one), the
+  // input really applied.
+  s_.disturbance.remember(x);
+  s_.previous_slot = now_slot;
   s_.inputs.push(u_applied, V_sent);
   s_.started = true;
   s_.last_timestamp_ns = m.timestamp_ns;

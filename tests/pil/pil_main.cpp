@@ -125,10 +125,9 @@ int main() {
   char* argv[5] = {};
   const int argc = split(cmdline, argv, 5);
   if (argc < 3) return fail("usage: -append \"<input.bin> <output.txt> [icount shift] [cost-only]\"");
+  if (std::strcmp(argv[1], "synthetic") == 0) return run_synthetic(argc, argv);
   const bool cost_only = argc > 4 && std::strcmp(argv[4], "cost-only") == 0;
   if (argc > 4 && !cost_only) return fail("expected 'cost-only' as the 4th word, got ", argv[4]);
-
-  if (std::strcmp(argv[1], "synthetic") == 0) return run_synthetic(argc, argv);
 
   const int in = sh::open(argv[1], sh::Mode::kReadBinary);
   if (in < 0) return fail("cannot open input ", argv[1]);

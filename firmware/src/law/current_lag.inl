@@ -1,6 +1,7 @@
 // CurrentLagInversion (law/current_lag.hpp).
 #pragma once
 
+#include "eigen_types.hpp"
 #include "repetita/firmware/law/current_lag.hpp"
 
 namespace repetita::fw {
@@ -19,7 +20,7 @@ float CurrentLagInversion<N>::advance(int j, float i, float V, float qd) const {
 
 template <int N>
 template <CurrentLag L>
-void CurrentLagInversion<N>::current_now(const hal::EncoderSample<N>& m, const float (&V_acted)[N],
+REPETITA_FW_INLINE void CurrentLagInversion<N>::current_now(const hal::EncoderSample<N>& m, const float (&V_acted)[N],
                                          const float (&qd)[N], float (&i)[N]) {
   for (int j = 0; j < N; ++j) {
     if constexpr (L == CurrentLag::kMeasured) {

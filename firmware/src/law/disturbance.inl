@@ -8,11 +8,12 @@ namespace repetita::fw {
 
 template <int N>
 template <DisturbanceEstimator E>
-void DisturbanceEstimate<N>::update(const float (&x)[kStates], const float (&acted)[N], float sigma_s,
-                                    bool tdc_enabled, float (&x_fb)[kStates], float (&d)[N]) {
+REPETITA_FW_INLINE void DisturbanceEstimate<N>::update(const float (&x)[kStates], const TableStep<N>& before,
+                                                       const float (&acted)[N], float sigma_s, bool tdc_enabled,
+                                                       float (&x_fb)[kStates], float (&d)[N]) {
   using T = EigenTypes<N>;
-  const typename T::CMapMat A_prev(A_lower_prev_);
-  const typename T::CMapMat B_prev(B_lower_prev_);
+  const typename T::CMapMat A_prev(before.A_lower);
+  const typename T::CMapMat B_prev(before.B_lower);
   const typename T::CMapVec a_prev(acted);
   for (int j = 0; j < N; ++j) d[j] = 0.f;
   if constexpr (E == DisturbanceEstimator::kObserver) {

@@ -6,6 +6,10 @@
 
 #include "repetita/firmware/joints.hpp"
 
+// The tick's components are small and called once per tick: inline them into the law
+// (GCC and Clang otherwise keep the larger ones out of line, ~10 % more instructions).
+#define REPETITA_FW_INLINE __attribute__((always_inline)) inline
+
 namespace repetita::fw {
 
 template <int N>

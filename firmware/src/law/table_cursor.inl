@@ -3,14 +3,16 @@
 
 #include <cstddef>
 
+#include "eigen_types.hpp"
 #include "repetita/firmware/law/table_cursor.hpp"
 
 namespace repetita::fw {
 namespace detail {
 
+// f == 0 (a stored step, or kHold) copies exactly; the test is outside the loop.
 template <std::size_t n>
 void lerp(const float (&a)[n], const float (&b)[n], float f, float (&out)[n]) {
-  for (std::size_t i = 0; i < n; ++i) out[i] = (f == 0.f) ? a[i] : a[i] + f * (b[i] - a[i]);
+  for (std::size_t i = 0; i < n; ++i) out[i] = a[i] + f * (b[i] - a[i]);
 }
 
 // e = (ref[s0] - meas) + f * (ref[s1] - ref[s0]); see the header.
@@ -25,11 +27,17 @@ void error_of(const float (&a)[N], const float (&b)[N], float f, const float (&m
 }  // namespace detail
 
 template <int N>
-void TableCursor<N>::step_at(const Bracket& b, TableStep<N>& out) const {
+REPETITA_FW_INLINE void TableCursor<N>::step_at(const Bracket& b, TableStep<N>& out, bool trajectory) const {
   const TableStep<N>& a = steps_[b.s0];
+  if (b.f == 0.f) {
+    out = a;
+    return;
+  }
   const TableStep<N>& c = steps_[b.s1];
-  detail::lerp(a.q_d_rad, c.q_d_rad, b.f, out.q_d_rad);
-  detail::lerp(a.qd_d_radps, c.qd_d_radps, b.f, out.qd_d_radps);
+  if (trajectory) {
+    detail::lerp(a.q_d_rad, c.q_d_rad, b.f, out.q_d_rad);
+    detail::lerp(a.qd_d_radps, c.qd_d_radps, b.f, out.qd_d_radps);
+  }
   detail::lerp(a.K, c.K, b.f, out.K);
   detail::lerp(a.V_d_v, c.V_d_v, b.f, out.V_d_v);
   detail::lerp(a.pinvB_lower, c.pinvB_lower, b.f, out.pinvB_lower);
@@ -38,7 +46,7 @@ void TableCursor<N>::step_at(const Bracket& b, TableStep<N>& out) const {
 }
 
 template <int N>
-void TableCursor<N>::tracking_error(const Bracket& b, const hal::EncoderSample<N>& m,
+REPETITA_FW_INLINE void TableCursor<N>::tracking_error(const Bracket& b, const hal::EncoderSample<N>& m,
                                     float (&x)[states_of(N)]) const {
   const TableStep<N>& a = steps_[b.s0];
   const TableStep<N>& c = steps_[b.s1];

@@ -121,7 +121,7 @@ std::vector<LoopStability> check_loop_stability(const GeneratedTable& table, con
       State base = ctl.state();  // configured for the table's variant
       base.started = true;
       base.last_timestamp_ns = 1u;
-      base.disturbance.remember_model(before);
+      base.set_previous_step(before);
 
       // One period of the loop from state s.
       const auto step = [&](const VecX& s) {

@@ -108,6 +108,14 @@ class Controller {
     DisturbanceEstimate<N> disturbance{};
     CurrentLagInversion<N> current_lag{};
     InputHistory<N> inputs{};
+    // The table at the last tick's phase (k-1 for the next tick), whose A_lower and
+    // B_lower (25) reads, and a buffer the next tick interpolates into: two slots used
+    // in turn, so no step is copied.
+    TableStep<N> steps[2] = {};
+    std::uint32_t previous_slot = 0u;
+
+    const TableStep<N>& previous_step() const { return steps[previous_slot]; }
+    void set_previous_step(const TableStep<N>& s) { steps[previous_slot] = s; }
 
     // Calls f(float* values, int count) for every carried value that is state of the
     // chosen variant (a value the variant never writes is left out: it would show as a

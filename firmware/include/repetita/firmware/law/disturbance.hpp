@@ -24,29 +24,21 @@ class DisturbanceEstimate {
 
   void configure(const LawVariant<N>& v) { variant_ = &v; }
 
-  // x_{-1} = x_0 (paper, after eq. 36), no disturbance yet, the model of step -1.
-  void start(const float (&x)[kStates], const TableStep<N>& before) {
+  // x_{-1} = x_0 (paper, after eq. 36), no disturbance yet.
+  void start(const float (&x)[kStates]) {
     for (int i = 0; i < kStates; ++i) x_prev_[i] = x_hat_[i] = x[i];
     for (int j = 0; j < N; ++j) d_v_[j] = 0.f;
-    remember_model(before);
   }
 
-  // From x_k and the input that acted over [k-1, k]: the state to feed back and d
-  // (0 when the time-delay term is off).
+  // From x_k, the model of step k-1 (A_lower, B_lower of `before`) and the input that
+  // acted over [k-1, k]: the state to feed back and d (0 when the time-delay term is off).
   template <DisturbanceEstimator E>
-  void update(const float (&x)[kStates], const float (&acted)[N], float sigma_s, bool tdc_enabled,
-              float (&x_fb)[kStates], float (&d)[N]);
+  void update(const float (&x)[kStates], const TableStep<N>& before, const float (&acted)[N], float sigma_s,
+              bool tdc_enabled, float (&x_fb)[kStates], float (&d)[N]);
 
-  // After the tick: x_k and the model of step k, for the estimate at k+1.
-  void remember(const float (&x)[kStates], const TableStep<N>& now) {
+  // After the tick: x_k, for the estimate at k+1.
+  void remember(const float (&x)[kStates]) {
     for (int i = 0; i < kStates; ++i) x_prev_[i] = x[i];
-    remember_model(now);
-  }
-  void remember_model(const TableStep<N>& s) {
-    for (int i = 0; i < N * N; ++i) {
-      A_lower_prev_[i] = s.A_lower[i];
-      B_lower_prev_[i] = s.B_lower[i];
-    }
   }
 
   template <class F>
@@ -62,8 +54,6 @@ class DisturbanceEstimate {
   float x_prev_[kStates] = {};  // x_{k-1} as measured
   float x_hat_[kStates] = {};   // kObserver: estimated error state
   float d_v_[N] = {};           // the estimate (velocity units)
-  float A_lower_prev_[N * N] = {};  // table A_lower at k-1
-  float B_lower_prev_[N * N] = {};  // table B_lower at k-1
 };
 
 }  // namespace repetita::fw

@@ -54,8 +54,10 @@ class TableCursor {
     return b;
   }
 
-  // Every field of the step at the bracket (phase), interpolated.
-  void step_at(const Bracket& b, TableStep<N>& out) const;
+  // Every field of the step at the bracket (phase), interpolated; with `trajectory`
+  // false, q_d and qd_d are left out (the law forms the error from the stored steps and
+  // reads the interpolated qd_d only for the observer).
+  void step_at(const Bracket& b, TableStep<N>& out, bool trajectory = true) const;
   void step_at(std::uint32_t phase, TableStep<N>& out) const { step_at(bracket(phase), out); }
 
   // x = [q_d - q; qd_d - qd] (15) at the bracket, rounded at the error's scale.
