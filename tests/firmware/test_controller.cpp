@@ -773,3 +773,22 @@ TEMPLATE_TEST_CASE("fw faults: tick before init commands 0 V", "[firmware]", FW_
   c.reset();
   CHECK(c.faults() == kFaultNotInitialized);
 }
+
+TEST_CASE("fw joints: with_joint_count maps a run-time count to its instantiation, and refuses others",
+          "[firmware]") {
+  for (int n = repetita::fw::kMinJoints; n <= repetita::fw::kMaxJoints; ++n) {
+    const int states = repetita::fw::with_joint_count(
+        n, [](auto count) { return Controller<decltype(count)::value>::kStates; }, [] { return -1; });
+    CHECK(states == 2 * n);
+  }
+  for (int n : {0, 8, -1, 100}) {
+    bool refused = false;
+    const int got = repetita::fw::with_joint_count(
+        n, [](auto count) { return decltype(count)::value; }, [&] {
+          refused = true;
+          return -1;
+        });
+    CHECK(refused);
+    CHECK(got == -1);
+  }
+}

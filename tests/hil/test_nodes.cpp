@@ -339,3 +339,82 @@ TEST_CASE("real time: a long gap between SYNCs (controller restart) keeps the pl
   REQUIRE(!run.trace.empty());
   CHECK(run.trace.back().q_rad.allFinite());
 }
+
+// The controller's CAN board for an arm of N joints: it waits for drives 1..N and only
+// for them. Node ids up to 7 are drives of some arm (the codec decodes them), so a
+// 3-joint board must count drive 5's feedback as not its own and never take it as joint 4.
+namespace {
+
+template <int N>
+struct BoardRig {
+  can::LoopbackBus<2, 64> bus;
+  std::uint64_t now = 0;
+  std::vector<int> answering;  // drive nodes that answer a SYNC with feedback
+  double position_rad = 0.25;
+  void answer_sync() {
+    hal::CanFrame f{};
+    auto& drives = bus.port(1);
+    while (drives.receive(f, 0) == hal::Status::kOk) {
+      can::Sync s{};
+      if (!can::decode(f, s)) continue;
+      for (int node : answering) {
+        hal::CanFrame fb{};
+        const double q = position_rad * node;
+        REQUIRE(can::encode(static_cast<std::uint8_t>(node), can::DriveFeedback{q, -q, 0, s.counter}, fb));
+        drives.send(fb);
+      }
+    }
+  }
+};
+
+template <int N, class Rig>
+auto make_board(Rig& rig) {
+  auto clock = [&rig] { return rig.now; };
+  auto pump = [&rig] { rig.answer_sync(); };
+  using Env = repetita::ctrl::LockstepEnv<decltype(clock), decltype(pump)>;
+  struct Holder {
+    Env env;
+    repetita::ctrl::BoardOptions bo;
+  };
+  return Holder{Env{clock, pump, 0.001, 0}, {}};
+}
+
+}  // namespace
+
+TEMPLATE_TEST_CASE("ctrl board: an N-joint board reads drives 1..N and ignores the others", "[can][board]",
+                   repetita::fw::JointCount<1>, repetita::fw::JointCount<3>, repetita::fw::JointCount<6>,
+                   repetita::fw::JointCount<7>) {
+  constexpr int N = TestType::value;
+  BoardRig<N> rig;
+  for (int node = 1; node <= 7; ++node) rig.answering.push_back(node);  // a bus with 7 drives
+  auto h = make_board<N>(rig);
+  h.bo.feedback_timeout_s = 0.0;
+  repetita::ctrl::CanBoard<N, can::LoopbackBus<2, 64>::Port, decltype(h.env)> board(rig.bus.port(0), h.env, h.bo);
+  hal::TickInfo t{};
+  REQUIRE(board.wait(t) == hal::Status::kOk);
+  hal::EncoderSample<N> s{};
+  REQUIRE(board.read(s) == hal::Status::kOk);
+  for (int j = 0; j < N; ++j) CHECK(s.q_rad[j] == Approx(0.25 * (j + 1)).margin(1e-6));
+  CHECK(board.counters().feedback_ok == static_cast<std::uint64_t>(N));
+  // The drives above N answered too: counted as frames not for this board, never used.
+  rig.now = 1;
+  hal::CanFrame f{};
+  while (rig.bus.port(0).receive(f, 0) == hal::Status::kOk) board.handle(f);
+  CHECK(board.counters().other_frames == static_cast<std::uint64_t>(7 - N));
+  CHECK(board.counters().feedback_ok == static_cast<std::uint64_t>(N));
+}
+
+TEST_CASE("ctrl board: a 3-joint board times out when drive 3 is silent, whatever drive 5 sends", "[can][board]") {
+  BoardRig<3> rig;
+  rig.answering = {1, 2, 5};
+  auto h = make_board<3>(rig);
+  h.bo.feedback_timeout_s = 0.0;
+  repetita::ctrl::CanBoard<3, can::LoopbackBus<2, 64>::Port, decltype(h.env)> board(rig.bus.port(0), h.env, h.bo);
+  hal::TickInfo t{};
+  REQUIRE(board.wait(t) == hal::Status::kOk);
+  hal::EncoderSample<3> s{};
+  CHECK(board.read(s) == hal::Status::kTimeout);
+  CHECK(board.counters().feedback_ok == 2u);
+  CHECK(board.counters().other_frames == 1u);
+  CHECK(board.counters().feedback_timeouts == 1u);
+}
