@@ -12,7 +12,7 @@ catch_discover_tests(test_firmware)
 # inputs of every joint count) replayed against the firmware alone, so the replay runs,
 # and runs under ASan, independently of the host libraries the other harnesses link
 # (tests/fuzz/replay_test.cpp replays the same files with every harness).
-add_executable(test_firmware_fuzz_table_replay fuzz_table_replay.cpp
+add_executable(test_firmware_fuzz_table_replay fuzz_table_replay.cpp ${PROJECT_SOURCE_DIR}/tests/fuzz/replay_support.cpp
   ${PROJECT_SOURCE_DIR}/tests/fuzz/harness_table.cpp)
 target_include_directories(test_firmware_fuzz_table_replay PRIVATE ${PROJECT_SOURCE_DIR}/tests/fuzz)
 target_link_libraries(test_firmware_fuzz_table_replay PRIVATE repetita_firmware

@@ -7,6 +7,7 @@
 // with every other harness; this target keeps the table harness running (and under
 // ASan) without the host libraries the other harnesses need.
 #include "harness.hpp"
+#include "replay_support.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -21,12 +22,6 @@
 
 #include "repetita/firmware/testing/synthetic_table.hpp"
 
-namespace repetita::fuzz {
-struct Finding : std::logic_error {
-  using std::logic_error::logic_error;
-};
-void finding(const char* what) { throw Finding(what); }
-}  // namespace repetita::fuzz
 
 namespace {
 
@@ -34,14 +29,7 @@ namespace fs = std::filesystem;
 using namespace repetita::fw;
 
 std::vector<fs::path> inputs_of(const std::string& sub) {
-  std::vector<fs::path> out;
-  const fs::path dir = fs::path(REPETITA_FUZZ_DIR) / sub;
-  if (!fs::is_directory(dir)) return out;
-  for (const auto& e : fs::directory_iterator(dir)) {
-    if (e.is_regular_file() && e.path().filename() != "README.md") out.push_back(e.path());
-  }
-  std::sort(out.begin(), out.end());
-  return out;
+  return repetita::fuzz::inputs_of(REPETITA_FUZZ_DIR, sub);
 }
 
 void run(const std::vector<std::uint8_t>& bytes) {

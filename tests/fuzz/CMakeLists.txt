@@ -16,7 +16,7 @@ target_compile_definitions(repetita_fuzz_harness PRIVATE
   REPETITA_GAINS_DIR="${PROJECT_SOURCE_DIR}/gains")
 repetita_warnings(repetita_fuzz_harness)
 
-add_executable(repetita-test-fuzz-replay replay_test.cpp)
+add_executable(repetita-test-fuzz-replay replay_test.cpp replay_support.cpp)
 target_link_libraries(repetita-test-fuzz-replay PRIVATE repetita_fuzz_harness repetita_catch_main)
 target_compile_definitions(repetita-test-fuzz-replay PRIVATE
   REPETITA_FUZZ_DIR="${CMAKE_CURRENT_SOURCE_DIR}")

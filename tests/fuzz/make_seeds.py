@@ -74,7 +74,9 @@ for _ in range(2):
             vals.append((scale_diag if i % 4 == 0 else off) + noise * rng.uniform(-1, 1))
     steps += struct.pack("<54f", *vals)
 def header(estimator=b""):
-    """Table format 2: the 40-byte v1 fields, then the estimator block (zeros: the paper's law)."""
+    """Table format 2 (3 joints, no joint count): the 40-byte v1 fields, then the law block
+    (zeros: the paper's law). tests/fuzz/harness_table.cpp reads these seeds as the same
+    3-joint table in format 3; new inputs of any joint count come from the fuzzer."""
     est = estimator or struct.pack("<3If9f12f", 0, 0, 0, 0.0, *([0.0] * 9), *([0.0] * 12))
     return struct.pack("<6I2f2I", 0x51544452, 2, 4, 2, 2, 1, 1e-3, 40.0, 0, zlib.crc32(steps)) + est
 

@@ -3,6 +3,7 @@
 // named after the finding) is fed to the same harness the fuzzer runs. A violated
 // property or an unexpected exception fails the test with the file's name.
 #include "harness.hpp"
+#include "replay_support.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -14,12 +15,6 @@
 #include <string>
 #include <vector>
 
-namespace repetita::fuzz {
-struct Finding : std::logic_error {
-  using std::logic_error::logic_error;
-};
-void finding(const char* what) { throw Finding(what); }
-}  // namespace repetita::fuzz
 
 namespace {
 
@@ -27,14 +22,7 @@ namespace fs = std::filesystem;
 using Harness = int (*)(const std::uint8_t*, std::size_t);
 
 std::vector<fs::path> inputs_of(const std::string& sub) {
-  std::vector<fs::path> out;
-  const fs::path dir = fs::path(REPETITA_FUZZ_DIR) / sub;
-  if (!fs::is_directory(dir)) return out;
-  for (const auto& e : fs::directory_iterator(dir)) {
-    if (e.is_regular_file() && e.path().filename() != "README.md") out.push_back(e.path());
-  }
-  std::sort(out.begin(), out.end());
-  return out;
+  return repetita::fuzz::inputs_of(REPETITA_FUZZ_DIR, sub);
 }
 
 std::size_t replay(const std::string& target, Harness h) {
