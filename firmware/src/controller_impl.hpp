@@ -245,7 +245,6 @@ Command<N> Controller<N>::law(const Measurement<N>& m) {
   // x^_{k+1|k} = A_k x^_k + B_k (a_k - u2_k) and read the table at k+1.
   const typename T::Vec u2_k = typename T::CMapMat(now.pinvB_lower) * typename T::CMapVec(d);
   TableStep<N> next;
-  const TableStep<N>* command_step = &now;
   if constexpr (kLateDrive) {
     const typename T::Vec ev = typename T::CMapState(x_fb).template tail<N>();
     const typename T::Vec v_next = typename T::CMapMat(now.A_lower) * ev +
@@ -259,14 +258,14 @@ Command<N> Controller<N>::law(const Measurement<N>& m) {
         i_now[j] = s_.current_lag.advance(j, i_now[j], s_.inputs.last_voltage()[j], qd_now[j]);
     }
     cursor_.step_at(cursor_.bracket(cursor_.next(k)), next, false);  // K, V_d, pinvB only
-    command_step = &next;
   }
-  const TableStep<N>& cmd = *command_step;
+  // The table step the command is computed at: k, or k+1 for a late drive.
+  const TableStep<N>& command_step = kLateDrive ? next : now;
 
   // (32) u1 = -K x and (25) u2 = pinv(B) d at the command's phase.
-  const typename T::Vec u1 = -(typename T::CMapGain(cmd.K) * typename T::CMapState(x_fb));
+  const typename T::Vec u1 = -(typename T::CMapGain(command_step.K) * typename T::CMapState(x_fb));
   const typename T::Vec u2 =
-      kLateDrive ? typename T::Vec(typename T::CMapMat(cmd.pinvB_lower) * typename T::CMapVec(d)) : u2_k;
+      kLateDrive ? typename T::Vec(typename T::CMapMat(command_step.pinvB_lower) * typename T::CMapVec(d)) : u2_k;
   const typename T::Vec u = u1 + u2;
   // A finite but absurd measurement (say q = -1.9e36 rad from a corrupted sample) or
   // table entry overflows float32 to inf in K x or the TDC term, and inf - inf is NaN,
@@ -284,7 +283,7 @@ Command<N> Controller<N>::law(const Measurement<N>& m) {
   float u_applied[N];
   float V_sent[N];
   for (int j = 0; j < N; ++j) {
-    const float V_d = cmd.V_d_v[j];
+    const float V_d = command_step.V_d_v[j];
     const float V_star = V_d - u(j);  // what the current-free model asks for
     float V_eff = 0.f;
     float V_unclamped = V_star;
