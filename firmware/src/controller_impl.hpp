@@ -203,13 +203,68 @@ Command<N> Controller<N>::tick(const Measurement<N>& m, float measured_period_s)
   return (this->*law_)(m);
 }
 
+// For a drive that applies each command one period late (docs/derivation.md §11): the
+// state at k+1 predicted from the nominal model, x^_{k+1|k} = A_k x^_k + B_k (u_{k-1} -
+// u2_k) (u_{k-1} is what the drive applies over [k, k+1]), the current at k+1 likewise,
+// and the table step at k+1 (only the fields the command reads).
+template <int N>
+template <CurrentLag L>
+REPETITA_FW_INLINE void Controller<N>::predict_late_drive(std::uint32_t k, const TableStep<N>& now,
+                                                         const float (&u2_k)[N], const float (&qd_now)[N],
+                                                         float (&x_fb)[kStates], float (&i_now)[N],
+                                                         TableStep<N>& next) const {
+  using T = EigenTypes<N>;
+  const typename T::Vec ev = typename T::CMapState(x_fb).template tail<N>();
+  const typename T::Vec v_next =
+      typename T::CMapMat(now.A_lower) * ev +
+      typename T::CMapMat(now.B_lower) * (typename T::CMapVec(s_.inputs.last_input()) - typename T::CMapVec(u2_k));
+  for (int j = 0; j < N; ++j) {
+    x_fb[j] = x_fb[j] + sigma_s_ * ev(j);
+    x_fb[N + j] = v_next(j);
+    if constexpr (L != CurrentLag::kNone)  // V_{k-1} acts over [k, k+1]
+      i_now[j] = s_.current_lag.advance(j, i_now[j], s_.inputs.last_voltage()[j], qd_now[j]);
+  }
+  cursor_.step_at(cursor_.bracket(cursor_.next(k)), next, false);
+}
+
+// (18): V = clamp(V_d - u, +-v_max), or with the lag inverted V = V* + c (V* - V_eff)
+// clamped. Returns the voltage-limit status bits; u_applied is the input really applied
+// (docs/design.md §2.9: the history keeps it, or the TDC term winds up; with the lag
+// inverted, the effective voltage that the clamped V gives).
+template <int N>
+template <CurrentLag L>
+REPETITA_FW_INLINE std::uint32_t Controller<N>::saturate(const TableStep<N>& command_step, const float* u,
+                                                        const float (&i_now)[N], const float (&qd_now)[N],
+                                                        float (&V)[N], float (&u_applied)[N]) const {
+  std::uint32_t clamped_bits = 0u;
+  for (int j = 0; j < N; ++j) {
+    const float V_d = command_step.V_d_v[j];
+    const float V_star = V_d - u[j];  // what the current-free model asks for
+    float V_eff = 0.f;
+    float V_unclamped = V_star;
+    if constexpr (L != CurrentLag::kNone) {
+      V_eff = s_.current_lag.effective_voltage(j, i_now[j], qd_now[j]);
+      V_unclamped = s_.current_lag.inverted(j, V_star, V_eff);
+    }
+    float V_j = V_unclamped;
+    if (V_j > v_max_v_) V_j = v_max_v_;
+    if (V_j < -v_max_v_) V_j = -v_max_v_;
+    const bool clamped = V_j != V_unclamped;
+    float V_star_applied = V_j;
+    if constexpr (L != CurrentLag::kNone) V_star_applied = s_.current_lag.realised(j, V_j, V_eff);
+    u_applied[j] = clamped ? V_d - V_star_applied : u[j];
+    if (clamped) clamped_bits |= status_voltage_limit(j);
+    V[j] = V_j;
+  }
+  return clamped_bits;
+}
+
 // One period of the law for one variant. Reads (15) -> (25) -> lag -> prediction ->
 // (32) -> (25) -> (18) -> history for (25) at k+1.
 template <int N>
 template <DisturbanceEstimator D, CurrentLag L, bool kLateDrive>
 Command<N> Controller<N>::law(const Measurement<N>& m) {
   using T = EigenTypes<N>;
-  constexpr bool kLagInverted = L != CurrentLag::kNone;
   const std::uint32_t k = s_.phase;
 
   // (15) the table step at phase k and the tracking error x_k against it.
@@ -241,31 +296,22 @@ Command<N> Controller<N>::law(const Measurement<N>& m) {
   float i_now[N];
   s_.current_lag.template current_now<L>(m, s_.inputs.template acted_voltage<kLateDrive>(), qd_now, i_now);
 
-  // A late drive applies this command from k+1: feed back the one-step prediction
-  // x^_{k+1|k} = A_k x^_k + B_k (a_k - u2_k) and read the table at k+1.
-  const typename T::Vec u2_k = typename T::CMapMat(now.pinvB_lower) * typename T::CMapVec(d);
-  TableStep<N> next;
-  if constexpr (kLateDrive) {
-    const typename T::Vec ev = typename T::CMapState(x_fb).template tail<N>();
-    const typename T::Vec v_next = typename T::CMapMat(now.A_lower) * ev +
-                                   typename T::CMapMat(now.B_lower) *
-                                       (typename T::CMapVec(s_.inputs.last_input()) - u2_k);
-    for (int j = 0; j < N; ++j) {
-      x_fb[j] = x_fb[j] + sigma_s_ * ev(j);
-      x_fb[N + j] = v_next(j);
-      // The current at k+1: V_{k-1} acts over [k, k+1].
-      if constexpr (kLagInverted)
-        i_now[j] = s_.current_lag.advance(j, i_now[j], s_.inputs.last_voltage()[j], qd_now[j]);
-    }
-    cursor_.step_at(cursor_.bracket(cursor_.next(k)), next, false);  // K, V_d, pinvB only
+  // A late drive applies this command from k+1: the one-step prediction x^_{k+1|k} and
+  // the table at k+1; the command's table step is k+1 then.
+  float u2_k[N];
+  {
+    typename T::MapVec u2_k_map(u2_k);
+    u2_k_map = typename T::CMapMat(now.pinvB_lower) * typename T::CMapVec(d);
   }
-  // The table step the command is computed at: k, or k+1 for a late drive.
+  TableStep<N> next;
+  if constexpr (kLateDrive) predict_late_drive<L>(k, now, u2_k, qd_now, x_fb, i_now, next);
   const TableStep<N>& command_step = kLateDrive ? next : now;
 
   // (32) u1 = -K x and (25) u2 = pinv(B) d at the command's phase.
   const typename T::Vec u1 = -(typename T::CMapGain(command_step.K) * typename T::CMapState(x_fb));
-  const typename T::Vec u2 =
-      kLateDrive ? typename T::Vec(typename T::CMapMat(command_step.pinvB_lower) * typename T::CMapVec(d)) : u2_k;
+  const typename T::Vec u2 = kLateDrive ? typename T::Vec(typename T::CMapMat(command_step.pinvB_lower) *
+                                                          typename T::CMapVec(d))
+                                        : typename T::Vec(typename T::CMapVec(u2_k));
   const typename T::Vec u = u1 + u2;
   // A finite but absurd measurement (say q = -1.9e36 rad from a corrupted sample) or
   // table entry overflows float32 to inf in K x or the TDC term, and inf - inf is NaN,
@@ -277,44 +323,25 @@ Command<N> Controller<N>::law(const Measurement<N>& m) {
   }
 
   // (18) V = sat(V_d - u, +-v_max), through the lag inversion when the law has it.
+  float V_sent[N];
+  float u_applied[N];
+  const std::uint32_t clamped = saturate<L>(command_step, u.data(), i_now, qd_now, V_sent, u_applied);
+  if (!detail::all_finite(V_sent, N)) {
+    enter_safe_state(kFaultNonFiniteCommand);
+    return safe_command();
+  }
   Command<N> c{};
   c.phase = k;
-  std::uint32_t status = settings_.tdc_enabled ? kStatusNone : kStatusTdcOff;
-  float u_applied[N];
-  float V_sent[N];
   for (int j = 0; j < N; ++j) {
-    const float V_d = command_step.V_d_v[j];
-    const float V_star = V_d - u(j);  // what the current-free model asks for
-    float V_eff = 0.f;
-    float V_unclamped = V_star;
-    if constexpr (kLagInverted) {
-      V_eff = s_.current_lag.effective_voltage(j, i_now[j], qd_now[j]);
-      V_unclamped = s_.current_lag.inverted(j, V_star, V_eff);
-    }
-    float V = V_unclamped;
-    if (V > v_max_v_) V = v_max_v_;
-    if (V < -v_max_v_) V = -v_max_v_;
-    const bool clamped = V != V_unclamped;
-    // docs/design.md §2.9: the history keeps the input really applied, or the TDC term
-    // winds up; with the lag inverted, the effective voltage that V gives.
-    float V_star_applied = V;
-    if constexpr (kLagInverted) V_star_applied = s_.current_lag.realised(j, V, V_eff);
-    u_applied[j] = clamped ? V_d - V_star_applied : u(j);
-    if (clamped) status |= status_voltage_limit(j);
-    V_sent[j] = V;
-    c.V_v[j] = V;
-    c.V_d_v[j] = V_d;
+    c.V_v[j] = V_sent[j];
+    c.V_d_v[j] = command_step.V_d_v[j];
     c.u1_v[j] = u1(j);
     c.u2_v[j] = u2(j);
     c.e_rad[j] = x[j];
     c.ed_radps[j] = x[N + j];
   }
-  if (!detail::all_finite(V_sent, N)) {
-    enter_safe_state(kFaultNonFiniteCommand);
-    return safe_command();
-  }
-  c.status = status;
-  c.saturated = (status & kStatusVoltageLimitAny) != 0u;
+  c.status = (settings_.tdc_enabled ? kStatusNone : kStatusTdcOff) | clamped;
+  c.saturated = clamped != 0u;
   c.faults = faults_;
 
   // For (25) at k+1: x_k, the model of step k (its slot becomes the previous one), the
