@@ -210,7 +210,7 @@ Command<N> Controller<N>::tick(const Measurement<N>& m, float measured_period_s)
 template <int N>
 template <CurrentLag L>
 REPETITA_FW_INLINE void Controller<N>::predict_late_drive(std::uint32_t k, const TableStep<N>& now,
-                                                         const float (&u2_k)[N], const float (&qd_now)[N],
+                                                         const float* u2_k, const float (&qd_now)[N],
                                                          float (&x_fb)[kStates], float (&i_now)[N],
                                                          TableStep<N>& next) const {
   using T = EigenTypes<N>;
@@ -225,38 +225,6 @@ REPETITA_FW_INLINE void Controller<N>::predict_late_drive(std::uint32_t k, const
       i_now[j] = s_.current_lag.advance(j, i_now[j], s_.inputs.last_voltage()[j], qd_now[j]);
   }
   cursor_.step_at(cursor_.bracket(cursor_.next(k)), next, false);
-}
-
-// (18): V = clamp(V_d - u, +-v_max), or with the lag inverted V = V* + c (V* - V_eff)
-// clamped. Returns the voltage-limit status bits; u_applied is the input really applied
-// (docs/design.md §2.9: the history keeps it, or the TDC term winds up; with the lag
-// inverted, the effective voltage that the clamped V gives).
-template <int N>
-template <CurrentLag L>
-REPETITA_FW_INLINE std::uint32_t Controller<N>::saturate(const TableStep<N>& command_step, const float* u,
-                                                        const float (&i_now)[N], const float (&qd_now)[N],
-                                                        float (&V)[N], float (&u_applied)[N]) const {
-  std::uint32_t clamped_bits = 0u;
-  for (int j = 0; j < N; ++j) {
-    const float V_d = command_step.V_d_v[j];
-    const float V_star = V_d - u[j];  // what the current-free model asks for
-    float V_eff = 0.f;
-    float V_unclamped = V_star;
-    if constexpr (L != CurrentLag::kNone) {
-      V_eff = s_.current_lag.effective_voltage(j, i_now[j], qd_now[j]);
-      V_unclamped = s_.current_lag.inverted(j, V_star, V_eff);
-    }
-    float V_j = V_unclamped;
-    if (V_j > v_max_v_) V_j = v_max_v_;
-    if (V_j < -v_max_v_) V_j = -v_max_v_;
-    const bool clamped = V_j != V_unclamped;
-    float V_star_applied = V_j;
-    if constexpr (L != CurrentLag::kNone) V_star_applied = s_.current_lag.realised(j, V_j, V_eff);
-    u_applied[j] = clamped ? V_d - V_star_applied : u[j];
-    if (clamped) clamped_bits |= status_voltage_limit(j);
-    V[j] = V_j;
-  }
-  return clamped_bits;
 }
 
 // One period of the law for one variant. Reads (15) -> (25) -> lag -> prediction ->
@@ -298,20 +266,15 @@ Command<N> Controller<N>::law(const Measurement<N>& m) {
 
   // A late drive applies this command from k+1: the one-step prediction x^_{k+1|k} and
   // the table at k+1; the command's table step is k+1 then.
-  float u2_k[N];
-  {
-    typename T::MapVec u2_k_map(u2_k);
-    u2_k_map = typename T::CMapMat(now.pinvB_lower) * typename T::CMapVec(d);
-  }
+  const typename T::Vec u2_k = typename T::CMapMat(now.pinvB_lower) * typename T::CMapVec(d);
   TableStep<N> next;
-  if constexpr (kLateDrive) predict_late_drive<L>(k, now, u2_k, qd_now, x_fb, i_now, next);
+  if constexpr (kLateDrive) predict_late_drive<L>(k, now, u2_k.data(), qd_now, x_fb, i_now, next);
   const TableStep<N>& command_step = kLateDrive ? next : now;
 
   // (32) u1 = -K x and (25) u2 = pinv(B) d at the command's phase.
   const typename T::Vec u1 = -(typename T::CMapGain(command_step.K) * typename T::CMapState(x_fb));
-  const typename T::Vec u2 = kLateDrive ? typename T::Vec(typename T::CMapMat(command_step.pinvB_lower) *
-                                                          typename T::CMapVec(d))
-                                        : typename T::Vec(typename T::CMapVec(u2_k));
+  const typename T::Vec u2 =
+      kLateDrive ? typename T::Vec(typename T::CMapMat(command_step.pinvB_lower) * typename T::CMapVec(d)) : u2_k;
   const typename T::Vec u = u1 + u2;
   // A finite but absurd measurement (say q = -1.9e36 rad from a corrupted sample) or
   // table entry overflows float32 to inf in K x or the TDC term, and inf - inf is NaN,
@@ -322,26 +285,45 @@ Command<N> Controller<N>::law(const Measurement<N>& m) {
     return safe_command();
   }
 
-  // (18) V = sat(V_d - u, +-v_max), through the lag inversion when the law has it.
-  float V_sent[N];
-  float u_applied[N];
-  const std::uint32_t clamped = saturate<L>(command_step, u.data(), i_now, qd_now, V_sent, u_applied);
-  if (!detail::all_finite(V_sent, N)) {
-    enter_safe_state(kFaultNonFiniteCommand);
-    return safe_command();
-  }
+  // (18) V = sat(V_d - u, +-v_max), or with the lag inverted V = V* + c (V* - V_eff)
+  // clamped; the history keeps the input really applied (docs/design.md §2.9, or the TDC
+  // term winds up; with the lag inverted, the effective voltage that the clamped V gives).
   Command<N> c{};
   c.phase = k;
+  std::uint32_t status = settings_.tdc_enabled ? kStatusNone : kStatusTdcOff;
+  float u_applied[N];
+  float V_sent[N];
   for (int j = 0; j < N; ++j) {
-    c.V_v[j] = V_sent[j];
-    c.V_d_v[j] = command_step.V_d_v[j];
+    const float V_d = command_step.V_d_v[j];
+    const float V_star = V_d - u(j);  // what the current-free model asks for
+    float V_eff = 0.f;
+    float V_unclamped = V_star;
+    if constexpr (L != CurrentLag::kNone) {
+      V_eff = s_.current_lag.effective_voltage(j, i_now[j], qd_now[j]);
+      V_unclamped = s_.current_lag.inverted(j, V_star, V_eff);
+    }
+    float V = V_unclamped;
+    if (V > v_max_v_) V = v_max_v_;
+    if (V < -v_max_v_) V = -v_max_v_;
+    const bool clamped = V != V_unclamped;
+    float V_star_applied = V;
+    if constexpr (L != CurrentLag::kNone) V_star_applied = s_.current_lag.realised(j, V, V_eff);
+    u_applied[j] = clamped ? V_d - V_star_applied : u(j);
+    if (clamped) status |= status_voltage_limit(j);
+    V_sent[j] = V;
+    c.V_v[j] = V;
+    c.V_d_v[j] = V_d;
     c.u1_v[j] = u1(j);
     c.u2_v[j] = u2(j);
     c.e_rad[j] = x[j];
     c.ed_radps[j] = x[N + j];
   }
-  c.status = (settings_.tdc_enabled ? kStatusNone : kStatusTdcOff) | clamped;
-  c.saturated = clamped != 0u;
+  if (!detail::all_finite(V_sent, N)) {
+    enter_safe_state(kFaultNonFiniteCommand);
+    return safe_command();
+  }
+  c.status = status;
+  c.saturated = (status & kStatusVoltageLimitAny) != 0u;
   c.faults = faults_;
 
   // For (25) at k+1: x_k, the model of step k (its slot becomes the previous one), the

@@ -146,11 +146,8 @@ class Controller {
   Command<N> law(const Measurement<N>& m);
   static Law law_for(const LawVariant<N>& v);
   template <CurrentLag L>
-  void predict_late_drive(std::uint32_t k, const TableStep<N>& now, const float (&u2_k)[N], const float (&qd_now)[N],
+  void predict_late_drive(std::uint32_t k, const TableStep<N>& now, const float* u2_k, const float (&qd_now)[N],
                           float (&x_fb)[kStates], float (&i_now)[N], TableStep<N>& next) const;
-  template <CurrentLag L>
-  std::uint32_t saturate(const TableStep<N>& command_step, const float* u, const float (&i_now)[N],
-                         const float (&qd_now)[N], float (&V)[N], float (&u_applied)[N]) const;
 
   Command<N> safe_command() const;  // the one "all off" path: 0 V, current fault word
   void enter_safe_state(std::uint32_t fault_bits);
