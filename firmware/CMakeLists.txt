@@ -15,8 +15,15 @@ target_link_libraries(repetita_firmware_headers INTERFACE repetita_hal_interface
 #   are not forced into EIGEN_NO_MALLOC. The firmware tests add it themselves.
 # - -fno-exceptions -fno-rtti: the MCU build has neither; the host build proves it.
 # One object file per joint count (joints.hpp): an image links only the count it uses.
+# The host builds every count 1..7 (the unit tests run them all); a cross build may list
+# only the counts its images use (the mcu preset: 3 and 6), to save build time.
+set(REPETITA_FIRMWARE_JOINT_COUNTS "1;2;3;4;5;6;7" CACHE STRING
+  "joint counts the firmware library instantiates (each 1..7)")
 set(REPETITA_FIRMWARE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/faults.cpp)
-foreach(REPETITA_JOINTS RANGE 1 7)
+foreach(REPETITA_JOINTS IN LISTS REPETITA_FIRMWARE_JOINT_COUNTS)
+  if(NOT REPETITA_JOINTS MATCHES "^[1-7]$")
+    message(FATAL_ERROR "REPETITA_FIRMWARE_JOINT_COUNTS: expected counts 1..7, got '${REPETITA_JOINTS}'")
+  endif()
   configure_file(src/controller_instance.cpp.in
     ${CMAKE_CURRENT_BINARY_DIR}/generated/controller_${REPETITA_JOINTS}.cpp @ONLY)
   list(APPEND REPETITA_FIRMWARE_SOURCES ${CMAKE_CURRENT_BINARY_DIR}/generated/controller_${REPETITA_JOINTS}.cpp)

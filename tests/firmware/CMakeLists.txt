@@ -25,16 +25,18 @@ catch_discover_tests(test_firmware_fuzz_table_replay)
 # --- No heap, proof 1 (run time): the core compiled again with EIGEN_RUNTIME_NO_MALLOC
 # and live asserts (NDEBUG removed even in Release), tick() run with
 # set_is_malloc_allowed(false), and every malloc/new counted through --wrap.
-add_executable(test_firmware_no_malloc test_no_malloc.cpp ${REPETITA_FIRMWARE_SOURCES})
-target_link_libraries(test_firmware_no_malloc PRIVATE repetita_firmware_headers
-  repetita_hal_interfaces repetita_firmware_testing repetita_catch_main Eigen3::Eigen)
-target_compile_definitions(test_firmware_no_malloc PRIVATE EIGEN_RUNTIME_NO_MALLOC
-  EIGEN_DONT_VECTORIZE)
-target_compile_options(test_firmware_no_malloc PRIVATE -UNDEBUG -ffp-contract=off)
-target_link_options(test_firmware_no_malloc PRIVATE
-  -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc)
-repetita_warnings(test_firmware_no_malloc)
-if(NOT REPETITA_SANITIZE)  # ASan intercepts malloc itself; the counting wrap then lies
+# Not built under sanitizers: ASan intercepts malloc itself, the counting wrap then lies
+# (and the seven extra copies of the core would only cost build time).
+if(NOT REPETITA_SANITIZE)
+  add_executable(test_firmware_no_malloc test_no_malloc.cpp ${REPETITA_FIRMWARE_SOURCES})
+  target_link_libraries(test_firmware_no_malloc PRIVATE repetita_firmware_headers
+    repetita_hal_interfaces repetita_firmware_testing repetita_catch_main Eigen3::Eigen)
+  target_compile_definitions(test_firmware_no_malloc PRIVATE EIGEN_RUNTIME_NO_MALLOC
+    EIGEN_DONT_VECTORIZE)
+  target_compile_options(test_firmware_no_malloc PRIVATE -UNDEBUG -ffp-contract=off)
+  target_link_options(test_firmware_no_malloc PRIVATE
+    -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc)
+  repetita_warnings(test_firmware_no_malloc)
   catch_discover_tests(test_firmware_no_malloc)
 endif()
 
