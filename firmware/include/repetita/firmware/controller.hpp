@@ -140,7 +140,7 @@ class Controller {
   const TableCursor<N>& cursor() const { return cursor_; }
 
  private:
-  // The law for one variant, chosen at init() (controller.cpp).
+  // The law for one variant, chosen at init() (firmware/src/controller_impl.hpp).
   using Law = Command<N> (Controller::*)(const Measurement<N>&);
   template <DisturbanceEstimator D, CurrentLag L, bool kLateDrive>
   Command<N> law(const Measurement<N>& m);

@@ -3,8 +3,8 @@
 //   (L_a/R_a); the command inverts the nominal lag over one period,
 //   V = V* + c (V* - V_eff), V_eff = R_a i + K_b/r qd, with i measured by the drive or
 //   from the nominal circuit i' = a i + (1 - a) (V - K_b/r qd) / R_a (V held).
-// - the one-step prediction for a late drive lives in the law itself
-//   (firmware/src/law/late_drive.inl): it is stateless, the inputs come from InputHistory.
+// - the one-step prediction for a late drive is a step of the law itself
+//   (Controller::predict_late_drive): it is stateless, its inputs come from InputHistory.
 #pragma once
 
 #include "repetita/firmware/table.hpp"
