@@ -67,20 +67,8 @@ void replay_count() {
     for (std::uint32_t lag = 0; lag < 3; ++lag)
       for (std::uint32_t delay = 0; delay < 2; ++delay) {
         testing::OwnedTable<N> t = testing::make_random_table<N>(8, 2, 3u + d);
-        LawVariant<N>& law = t.header.law;
-        law.disturbance = d;
-        law.current_lag = lag;
-        law.actuation_delay_steps = delay;
-        law.tde_beta = 0.3f;
-        for (int j = 0; j < N; ++j) {
-          law.observer_gain[j][0] = 0.25f;
-          law.observer_gain[j][1] = 40.f;
-          law.observer_gain[j][2] = 2.f;
-          law.lag_decay[j] = 0.2865f;
-          law.lag_inversion_gain[j] = 1.33f;
-          law.R_a_ohm[j] = 1.2f;
-          law.K_b_over_r[j] = 24.7f;
-        }
+        t.header.law = testing::valid_law_variant<N>(static_cast<DisturbanceEstimator>(d),
+                                                     static_cast<CurrentLag>(lag), delay);
         INFO("variant " << d << " " << lag << " " << delay);
         CHECK_NOTHROW(run(input_of(t, 0x06u, count_byte, 12)));  // CRC as written
         CHECK_NOTHROW(run(input_of(t, 0x07u, count_byte + 7, 12)));  // the byte is mod 7

@@ -69,4 +69,25 @@ OwnedTable<N> make_random_table(std::uint32_t n_steps, std::uint32_t stride, std
   return t;
 }
 
+// A law-variant block whose constants pass init()'s checks for the chosen variant
+// (the paper motors' lag at sigma = 1 ms, observer gains of a ~40 Hz design).
+template <int N>
+LawVariant<N> valid_law_variant(DisturbanceEstimator d, CurrentLag lag, std::uint32_t delay) {
+  LawVariant<N> v{};
+  v.disturbance = static_cast<std::uint32_t>(d);
+  v.current_lag = static_cast<std::uint32_t>(lag);
+  v.actuation_delay_steps = delay;
+  v.tde_beta = 0.3f;
+  for (int j = 0; j < N; ++j) {
+    v.observer_gain[j][0] = 0.25f;
+    v.observer_gain[j][1] = 40.f;
+    v.observer_gain[j][2] = 2.f;
+    v.lag_decay[j] = 0.2865f;
+    v.lag_inversion_gain[j] = 1.33f;
+    v.R_a_ohm[j] = 1.2f;
+    v.K_b_over_r[j] = 24.7f;
+  }
+  return v;
+}
+
 }  // namespace repetita::fw::testing
