@@ -87,6 +87,9 @@ TEST_CASE("drives answer SYNC only when operational, apply current commands once
   sim.on_frame(bad, 6000);
   hal::CanFrame unknown{0x123, 1, {0}};
   sim.on_frame(unknown, 6000);
+  const std::uint64_t others_before = sim.counters().other_frames;
+  for (std::uint8_t node = 4; node <= 7; ++node) sim.on_frame(command(node, 9.0, 2), 6000);  // drives it lacks
+  CHECK(sim.counters().other_frames == others_before + 4);
   const auto& c = sim.counters();
   CHECK(c.commands_stale == 1);
   CHECK(c.commands_repeated == 1);

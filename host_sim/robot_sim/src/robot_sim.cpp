@@ -263,7 +263,12 @@ struct RobotSim::Impl {
     }
     switch (msg.kind) {
       case can::MessageKind::kSync: on_sync(msg.sync.counter, now_ns); break;
-      case can::MessageKind::kCommand: on_command(msg.node, msg.command, now_ns); break;
+      case can::MessageKind::kCommand:
+        // Node ids up to 7 are drives of some arm; a command for a drive this robot does
+        // not have is not for it (and must never index past its drives).
+        if (can::is_drive_node(msg.node, static_cast<int>(drives.size()))) on_command(msg.node, msg.command, now_ns);
+        else ++c.other_frames;
+        break;
       case can::MessageKind::kNmt: on_nmt(msg.nmt, now_ns); break;
       case can::MessageKind::kHeartbeat:
         if (msg.node == can::kControllerNode && msg.heartbeat.state == can::NmtState::kStopped &&
