@@ -205,6 +205,7 @@ TEMPLATE_TEST_CASE("fw tick: saturation keeps the applied input in the TDC histo
 TEMPLATE_TEST_CASE("fw tick: matches an independent double reference (stride 1, 2, 5; random)",
                    "[firmware]", FW_JOINT_COUNTS) {
   constexpr int N = TestType::value;
+  int clamped_ticks = 0, linear_ticks = 0;  // over the whole case: both paths must be compared
   for (std::uint32_t stride : {1u, 2u, 5u}) {
     for (bool tdc : {true, false}) {
       OwnedTable<N> t = make_random_table<N>(20, stride, 7u + stride);
@@ -242,10 +243,13 @@ TEMPLATE_TEST_CASE("fw tick: matches an independent double reference (stride 1, 
           if (!tdc) CHECK(got.u2_v[j] == 0.f);
         }
       }
-      INFO("saturated ticks " << saturated);
-      CHECK(saturated < 150);  // mostly linear region: the comparison means something
+      clamped_ticks += saturated;
+      linear_ticks += 50 - saturated;
     }
   }
+  INFO("clamped ticks " << clamped_ticks << ", unclamped " << linear_ticks);
+  CHECK(clamped_ticks > 0);
+  CHECK(linear_ticks > 0);
 }
 
 TEMPLATE_TEST_CASE("fw tick: TDC cancels a constant matched disturbance after one step", "[firmware]",
