@@ -38,7 +38,7 @@ set_tests_properties(hil.gateway PROPERTIES LABELS "hil" TIMEOUT 330 SKIP_RETURN
 # missing feedback -> 0 V, codec-loopback SIL vs plain SIL. Runs in every build.
 add_executable(test_hil_nodes test_nodes.cpp)
 target_link_libraries(test_hil_nodes PRIVATE repetita_robot_sim repetita_sil_codec repetita_ctrl_board
-  repetita_firmware repetita_catch_main)
+  repetita_firmware repetita_firmware_testing repetita_catch_main)
 target_compile_definitions(test_hil_nodes PRIVATE REPETITA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 repetita_warnings(test_hil_nodes)
 catch_discover_tests(test_hil_nodes TEST_PREFIX "hil_nodes." PROPERTIES LABELS "unit;sil")

@@ -6,6 +6,7 @@
 #include "repetita/can/protocol.hpp"
 #include "repetita/ctrl/can_board.hpp"
 #include "repetita/firmware/loop.hpp"
+#include "repetita/firmware/testing/synthetic_table.hpp"
 #include "repetita/robot_sim/robot_sim.hpp"
 #include "repetita/sil/codec_loopback.hpp"
 #include "repetita/sil/sil.hpp"
@@ -144,6 +145,173 @@ TEST_CASE("drive watchdog: no valid command for watchdog_s -> 0 V, EMCY 0x8250, 
   const auto run = sim.finish();
   REQUIRE(run.trace.size() == 1);
   CHECK(run.trace[0].V_v.isZero());
+}
+
+namespace {
+
+// The EMCY codes drive `node` sent in `out`.
+std::vector<std::uint16_t> emcy_codes(const std::vector<hal::CanFrame>& out, std::uint8_t node) {
+  std::vector<std::uint16_t> codes;
+  for (const auto& f : out) {
+    std::uint8_t n = 0;
+    can::Emcy e{};
+    if (f.id == can::emcy_id(node) && can::decode(f, n, e)) codes.push_back(e.error_code);
+  }
+  return codes;
+}
+bool went_preoperational(const std::vector<hal::CanFrame>& out, std::uint8_t node) {
+  for (const auto& f : out) {
+    std::uint8_t n = 0;
+    can::Heartbeat h{};
+    if (f.id == can::heartbeat_id(node) && can::decode(f, n, h) && h.state == can::NmtState::kPreOperational) return true;
+  }
+  return false;
+}
+
+struct DriveRig {
+  std::vector<hal::CanFrame> out;
+  rs::RobotSim sim;
+  explicit DriveRig(rs::Options opt)
+      : sim(fixture().sc, fixture().info, opt, [this](const hal::CanFrame& f) {
+          out.push_back(f);
+          return hal::Status::kOk;
+        }) {
+    sim.start(0);
+    sim.on_frame(frame_of(can::NmtCommand{can::NmtCommandSpecifier::kStart, 0}), 0);
+  }
+  // SYNC `counter` at `t_ns`, then a command for each listed drive.
+  void tick(std::uint8_t counter, std::uint64_t t_ns, std::vector<std::pair<std::uint8_t, double>> commands) {
+    sim.on_frame(frame_of(can::Sync{counter}), t_ns);
+    for (const auto& [node, v] : commands) sim.on_frame(command(node, v, counter), t_ns + 100'000);
+  }
+};
+
+}  // namespace
+
+TEST_CASE("drive voltage limit: a spoofed 60 V command is clamped to the drive's limit, counted, EMCY 0x8612 once") {
+  rs::Options opt;
+  opt.watchdog_s = 10.0;
+  DriveRig r(opt);
+  // A spoof with the current counter that arrives before the controller's commands.
+  r.tick(1, 1'000'000, {{1, 60.0}, {2, -50.0}, {3, 10.0}});
+  r.tick(2, 2'000'000, {{1, 60.0}, {2, -39.0}, {3, 40.0}});
+  r.tick(3, 3'000'000, {{1, 1.0}, {2, -39.0}, {3, 40.0}});
+  CHECK(r.sim.counters().commands_over_limit == 3u);
+  CHECK(r.sim.counters().commands_applied == 9u);
+  CHECK(emcy_codes(r.out, 1) == std::vector<std::uint16_t>{can::kEmcyReferenceLimit});  // once for the run of two
+  CHECK(emcy_codes(r.out, 2) == std::vector<std::uint16_t>{can::kEmcyReferenceLimit});
+  CHECK(emcy_codes(r.out, 3).empty());  // exactly at the limit is within it
+  const auto run = r.sim.finish();
+  REQUIRE(run.trace.size() == 3u);
+  CHECK(run.trace[0].V_v[0] == 40.0);
+  CHECK(run.trace[0].V_v[1] == -40.0);
+  CHECK(run.trace[0].V_v[2] == 10.0);
+  CHECK(run.trace[1].V_v[0] == 40.0);
+  CHECK(run.trace[2].V_v[0] == 1.0);
+  for (const auto& row : run.trace) CHECK(row.V_v.cwiseAbs().maxCoeff() <= 40.0);
+
+  rs::Options low = opt;
+  low.voltage_limit_v = 12.0;  // the limit is the drive's parameter, not the controller's
+  DriveRig r12(low);
+  r12.tick(1, 1'000'000, {{1, 20.0}, {2, -12.5}, {3, 11.5}});
+  const auto run12 = r12.sim.finish();
+  CHECK(run12.trace[0].V_v[0] == 12.0);
+  CHECK(run12.trace[0].V_v[1] == -12.0);
+  CHECK(run12.trace[0].V_v[2] == 11.5);
+}
+
+TEST_CASE("drive heartbeat consumer: no controller heartbeat for its time -> 0 V, EMCY 0x8130, pre-operational") {
+  rs::Options opt;
+  opt.watchdog_s = 10.0;
+  opt.heartbeat_consumer_s = 0.2;
+  DriveRig r(opt);
+  hal::CanFrame hb{};
+  REQUIRE(can::encode(can::kControllerNode, can::Heartbeat{can::NmtState::kOperational}, hb));
+  r.sim.on_frame(hb, 100'000'000);
+  r.tick(1, 150'000'000, {{1, 5.0}, {2, 5.0}, {3, 5.0}});  // commands keep coming, the heartbeat does not
+  r.sim.poll(299'000'000);
+  CHECK(r.sim.counters().heartbeat_losses == 0u);
+  CHECK(r.sim.next_deadline_ns() == 300'000'000u);
+  r.sim.poll(300'000'000);
+  CHECK(r.sim.counters().heartbeat_losses == 3u);
+  for (std::uint8_t n = 1; n <= 3; ++n) {
+    CHECK(emcy_codes(r.out, n) == std::vector<std::uint16_t>{can::kEmcyHeartbeat});
+    CHECK(went_preoperational(r.out, n));
+  }
+  const auto run = r.sim.finish();
+  REQUIRE(run.trace.size() == 1u);
+  CHECK(run.trace[0].V_v.isZero());  // 0 V from the loss on (the period's held voltage)
+
+  // Watched from NMT start: a controller that never sends one trips the drives too;
+  // 0 turns the consumer off.
+  rs::Options never = opt;
+  DriveRig silent(never);
+  silent.sim.poll(200'000'000);
+  CHECK(silent.sim.counters().heartbeat_losses == 3u);
+  rs::Options off = opt;
+  off.heartbeat_consumer_s = 0.0;
+  DriveRig unwatched(off);
+  unwatched.sim.poll(5'000'000'000);
+  CHECK(unwatched.sim.counters().heartbeat_losses == 0u);
+}
+
+TEST_CASE("drive id collision: a frame with our drive's id from another node turns that drive off, EMCY 0x8150") {
+  rs::Options opt;
+  opt.watchdog_s = 10.0;
+  DriveRig r(opt);
+  r.tick(1, 1'000'000, {{1, 5.0}, {2, 5.0}, {3, 5.0}});
+  // A second robot-sim on the bus answers the SYNC as drive 2 too.
+  hal::CanFrame fb{};
+  REQUIRE(can::encode(2, can::DriveFeedback{0.1, 0.0, 0, 1}, fb));
+  r.sim.on_frame(fb, 1'200'000);
+  CHECK(r.sim.counters().id_collisions == 1u);
+  CHECK(emcy_codes(r.out, 2) == std::vector<std::uint16_t>{can::kEmcyIdCollision});
+  CHECK(went_preoperational(r.out, 2));
+  CHECK(emcy_codes(r.out, 1).empty());
+  r.out.clear();
+  r.tick(2, 2'000'000, {{1, 5.0}, {2, 5.0}, {3, 5.0}});
+  CHECK(count_id(r.out, can::feedback_id(1)) == 1);
+  CHECK(count_id(r.out, can::feedback_id(2)) == 0);  // off until a new NMT start
+  CHECK(r.sim.counters().commands_not_operational == 1u);
+  hal::CanFrame other_hb{};
+  REQUIRE(can::encode(3, can::Heartbeat{can::NmtState::kOperational}, other_hb));
+  r.sim.on_frame(other_hb, 2'500'000);
+  CHECK(r.sim.counters().id_collisions == 2u);
+  CHECK(emcy_codes(r.out, 3) == std::vector<std::uint16_t>{can::kEmcyIdCollision});
+  const auto run = r.sim.finish();
+  CHECK(run.trace.back().V_v[1] == 0.0);
+  CHECK(run.trace.back().V_v[0] == 5.0);
+}
+
+TEST_CASE("drive missed commands: up to max_missed_commands SYNC periods hold the last command, one more trips") {
+  rs::Options opt;
+  opt.watchdog_s = 10.0;
+  opt.max_missed_commands = 3;
+  DriveRig r(opt);
+  r.tick(1, 1'000'000, {{1, 5.0}, {2, 6.0}, {3, 7.0}});
+  // Drive 2's command is lost three times in a row: it holds 6 V.
+  for (std::uint8_t c = 2; c <= 4; ++c) r.tick(c, c * 1'000'000u, {{1, 5.0}, {3, 7.0}});
+  r.tick(5, 5'000'000, {{1, 5.0}, {2, 6.5}, {3, 7.0}});  // back: the count restarts
+  CHECK(r.sim.counters().commands_missed == 3u);
+  CHECK(r.sim.counters().watchdog_trips == 0u);
+  // Four in a row: the fifth SYNC trips drive 2 (0 V, EMCY 0x8250, pre-operational).
+  for (std::uint8_t c = 6; c <= 9; ++c) r.tick(c, c * 1'000'000u, {{1, 5.0}, {3, 7.0}});
+  CHECK(r.sim.counters().watchdog_trips == 0u);
+  r.out.clear();
+  r.tick(10, 10'000'000, {{1, 5.0}, {3, 7.0}});
+  CHECK(r.sim.counters().watchdog_trips == 1u);
+  CHECK(emcy_codes(r.out, 2) == std::vector<std::uint16_t>{can::kEmcyRpdoTimeout});
+  CHECK(count_id(r.out, can::feedback_id(2)) == 0);
+  // Lost SYNCs count as periods without a command: 1 -> 3 skips one.
+  DriveRig lost(opt);
+  lost.tick(1, 1'000'000, {{1, 5.0}, {2, 6.0}, {3, 7.0}});
+  lost.tick(3, 3'000'000, {{1, 5.0}, {2, 6.0}, {3, 7.0}});
+  CHECK(lost.sim.counters().commands_missed == 3u);  // one per drive
+  const auto run = r.sim.finish();
+  REQUIRE(run.trace.size() == 10u);
+  for (int k = 1; k <= 8; ++k) CHECK(run.trace[static_cast<std::size_t>(k)].V_v[1] == (k < 4 ? 6.0 : 6.5));
+  CHECK(run.trace[9].V_v[1] == 0.0);
+  CHECK(run.trace[9].V_v[0] == 5.0);
 }
 
 TEST_CASE("controller board: stale and repeated feedback are counted, missing feedback latches and sends 0 V") {
@@ -332,7 +500,9 @@ TEST_CASE("real time: a long gap between SYNCs (controller restart) keeps the pl
   const double held_v[3] = {-15.6, 23.0, 12.8};  // the held voltages of that run
   for (std::uint8_t n = 1; n <= 3; ++n) sim.on_frame(command(n, held_v[n - 1], 114), 1'100'000);
   out.clear();
-  // the new controller's first SYNC (counter 1 again) 1.5 s later
+  // the new controller's NMT start and first SYNC (counter 1 again) 1.5 s later
+  sim.on_frame(frame_of(can::NmtCommand{can::NmtCommandSpecifier::kStart, 0}), 1'500'000'000);
+  out.clear();
   sim.on_frame(frame_of(can::Sync{1}), 1'501'000'000);
   CHECK(sim.counters().feedback_encode_failed == 0u);
   CHECK(count_id(out, can::feedback_id(1)) == 1);
@@ -420,4 +590,43 @@ TEST_CASE("ctrl board: a 3-joint board times out when drive 3 is silent, whateve
   CHECK(board.counters().feedback_ok == 2u);
   CHECK(board.counters().other_frames == 1u);
   CHECK(board.counters().feedback_timeouts == 1u);
+}
+
+TEST_CASE("ctrl board: another master's SYNC or command, or a feedback jump, is a bus conflict the loop latches",
+          "[can][board]") {
+  BoardRig<3> rig;
+  rig.answering = {1, 2, 3};
+  auto h = make_board<3>(rig);
+  h.bo.feedback_timeout_s = 0.0;
+  repetita::ctrl::CanBoard<3, can::LoopbackBus<2, 64>::Port, decltype(h.env)> board(rig.bus.port(0), h.env, h.bo);
+  auto table = repetita::fw::testing::make_zero_table<3>(8, 1);
+  repetita::fw::Controller<3> ctl;
+  REQUIRE(ctl.init(table.view()) == repetita::fw::TableError::kOk);
+  for (int k = 0; k < 3; ++k) REQUIRE(repetita::fw::run_one_tick(ctl, board).command.faults == 0u);
+  CHECK(board.board_faults() == 0u);
+  hal::CanFrame f{};
+  SECTION("a SYNC from another node") {
+    REQUIRE(can::encode(can::Sync{7}, f));
+    rig.bus.port(1).send(f);
+    CHECK(repetita::fw::run_one_tick(ctl, board).command.faults == repetita::fw::kFaultBusConflict);
+    CHECK(board.counters().foreign_sync == 1u);
+  }
+  SECTION("a voltage command from another node") {
+    REQUIRE(can::encode(2, can::VoltageCommand{3.0, board.sync_counter()}, f));
+    rig.bus.port(1).send(f);
+    const auto r = repetita::fw::run_one_tick(ctl, board);
+    CHECK(r.command.faults == repetita::fw::kFaultBusConflict);
+    CHECK(r.command.V_v[0] == 0.f);
+    CHECK(board.counters().foreign_commands == 1u);
+  }
+  SECTION("feedback that moved further in one tick than max_joint_speed allows") {
+    rig.position_rad = 0.25 + 0.021;  // drive n moves 0.021 n rad in 1 ms: >= 21 rad/s > 20 rad/s
+    CHECK(repetita::fw::run_one_tick(ctl, board).command.faults == repetita::fw::kFaultBusConflict);
+    CHECK(board.counters().feedback_jumps == 3u);
+  }
+  SECTION("feedback within the bound is no conflict") {
+    rig.position_rad = 0.25 + 0.006;  // drive 3 moves 0.018 rad: 18 rad/s
+    CHECK(repetita::fw::run_one_tick(ctl, board).command.faults == 0u);
+    CHECK(board.counters().feedback_jumps == 0u);
+  }
 }

@@ -54,6 +54,15 @@ int main(int argc, char** argv) {
   app.add_option("--controller", controller, "controller TOML replacing the scenario's (trajectory for the error)");
   app.add_option("--duration", duration_s, "stop after this many seconds of SYNC ticks (default: when the controller stops)");
   app.add_option("--watchdog-s", opt.watchdog_s, "drive watchdog: no valid command for this long -> 0 V")->capture_default_str();
+  app.add_option("--voltage-limit-v", opt.voltage_limit_v,
+                 "the drives' voltage limit: a command beyond it is clamped, counted and reported (EMCY 0x8612)")
+      ->check(CLI::Range(0.001, 1000.0))->capture_default_str();
+  app.add_option("--heartbeat-consumer-s", opt.heartbeat_consumer_s,
+                 "no controller heartbeat for this long -> 0 V, EMCY 0x8130 (0 = not watched)")
+      ->check(CLI::Range(0.0, 3600.0))->capture_default_str();
+  app.add_option("--max-missed-commands", opt.max_missed_commands,
+                 "SYNC periods in a row without a command that a drive bridges with the last one (-1 = not counted)")
+      ->check(CLI::Range(-1, 1000))->capture_default_str();
   app.add_option("--idle-exit-s", opt.idle_exit_s, "exit when every drive is off and no SYNC came for this long")->capture_default_str();
   app.add_option("--time-scale", opt.time_scale, "real time: wall seconds per plant second (as repetita-ctrl)")
       ->check(CLI::PositiveNumber)->capture_default_str();
@@ -134,6 +143,7 @@ int main(int argc, char** argv) {
     }
     const rs::End end = sim.end();
     if (status == 0 && (g_signal != 0 || end == rs::End::kControllerLost)) status = 3;
+    if (end == rs::End::kPlantNonFinite) status = repetita::trace::kExitPlantNonFinite;
 
     const auto run = sim.finish();
     repetita::trace::write_trace_csv(run.trace, out_dir + "/trace.csv");
@@ -150,8 +160,12 @@ int main(int argc, char** argv) {
                    {"commands_stale", c.commands_stale}, {"commands_not_operational", c.commands_not_operational},
                    {"bad_unknown_id", c.bad_unknown_id}, {"bad_length", c.bad_length}, {"bad_value", c.bad_value},
                    {"other_frames", c.other_frames}, {"feedback_encode_failed", c.feedback_encode_failed},
-                   {"send_failed", c.send_failed}, {"injected", c.injected}, {"controller_emcy", c.controller_emcy}};
+                   {"send_failed", c.send_failed}, {"injected", c.injected}, {"controller_emcy", c.controller_emcy},
+                   {"commands_over_limit", c.commands_over_limit}, {"commands_missed", c.commands_missed},
+                   {"id_collisions", c.id_collisions}};
     j["watchdog_trips"] = c.watchdog_trips;
+    j["heartbeat_losses"] = c.heartbeat_losses;
+    j["voltage_limit_v"] = opt.voltage_limit_v;
     j["socket"] = {{"tx_frames", bs.tx_frames}, {"tx_failed", bs.tx_failed}, {"rx_frames", bs.rx_frames},
                    {"rx_error_frames", bs.rx_error_frames}, {"rx_ignored", bs.rx_ignored}, {"rx_dropped", bs.rx_dropped}};
     write_text(out_dir + "/sim_stats.json", j.dump(2) + "\n");
@@ -168,6 +182,9 @@ int main(int argc, char** argv) {
                 static_cast<unsigned long long>(c.commands_stale), static_cast<unsigned long long>(c.commands_repeated),
                 static_cast<unsigned long long>(c.watchdog_trips));
     if (status == 3) std::fprintf(stderr, "repetita-sim: ended without a controller stop (%s)\n", j["end"].get<std::string>().c_str());
+    if (status == repetita::trace::kExitPlantNonFinite)
+      std::fprintf(stderr, "repetita-sim: the plant state became non-finite after %lld ticks; the run ended there "
+                   "(summary.json: plant_non_finite_t_s)\n", s.ticks);
     return status;
   } catch (const repetita::config::ConfigError& e) {
     std::fprintf(stderr, "%s\n", e.what());

@@ -25,6 +25,7 @@ const char* end_name(End e) {
     case End::kControllerStopped: return "controller_heartbeat_stopped";
     case End::kMaxTicks: return "max_ticks";
     case End::kControllerLost: return "controller_lost";
+    case End::kPlantNonFinite: return "plant_non_finite";
   }
   return "unknown";
 }
@@ -39,6 +40,10 @@ struct Drive {
   std::uint64_t last_valid_ns = 0;  // last valid command (or NMT start)
   bool watchdog = false;            // tripped since the last NMT start
   bool got_command = false;         // a valid command for the current SYNC arrived
+  bool over_limit = false;          // the last command was beyond the voltage limit
+  bool expects_command = false;     // answered the last SYNC: a command for it is due
+  int missed_commands = 0;          // consecutive SYNC periods without one
+  std::uint64_t operational_since_ns = 0;  // NMT start: the heartbeat consumer's origin
 };
 
 }  // namespace
@@ -80,6 +85,19 @@ struct RobotSim::Impl {
     hal::CanFrame f{};
     if (can::encode(can::drive_node(static_cast<std::uint8_t>(j)), can::Heartbeat{drive(j).state}, f)) emit(f);
   }
+  // EMCY of drive j: vendor code 0, `detail` in the 24-bit vendor field (ms, mV, ...).
+  void emcy(int j, std::uint16_t code, int error_register, std::uint32_t detail) {
+    const can::Emcy e{code, static_cast<std::uint8_t>(error_register), 0, last_sync, detail & 0xFFFFFFu};
+    hal::CanFrame f{};
+    if (can::encode(can::drive_node(static_cast<std::uint8_t>(j)), e, f)) emit(f);
+  }
+  // A drive fault: 0 V at once, pre-operational until a new NMT start, heartbeat.
+  void turn_off(int j) {
+    V_v[j] = 0.0;
+    if (have_sample) pending.V_v = V_v;
+    drive(j).state = can::NmtState::kPreOperational;
+    heartbeat(j);
+  }
   void log(std::uint64_t now_ns, const std::string& what) {
     char head[64];
     std::snprintf(head, sizeof head, "%.6f tick %lld: ", static_cast<double>(now_ns) * 1e-9, k);
@@ -96,9 +114,18 @@ struct RobotSim::Impl {
     }
     ++c.syncs;
     if (steps > 1) c.sync_lost += static_cast<std::uint64_t>(steps - 1);
+    if (result == End::kPlantNonFinite) return;  // the run is over: nothing to sample
     if (synced) {
       close_period(now_ns, steps);
       k += steps;
+      const sim::State& x = plant->state();
+      if (!x.q_rad.allFinite() || !x.qd_radps.allFinite()) {
+        // No feedback from a diverged plant: the run ends and says so.
+        log(now_ns, "the plant state became non-finite: the run ends");
+        result = End::kPlantNonFinite;
+        have_sample = false;
+        return;
+      }
     } else {
       k = 0;
       synced = true;
@@ -130,7 +157,9 @@ struct RobotSim::Impl {
     commands_done_ns = 0;
     const bool inject = opt.inject_every > 0 && k % opt.inject_every == 0;
     for (int j = 0; j < 3; ++j) {
+      count_missed_command(j, steps, now_ns);
       drive(j).got_command = false;
+      drive(j).expects_command = drive(j).state == can::NmtState::kOperational;
       if (drive(j).state != can::NmtState::kOperational) continue;
       const std::uint8_t node = can::drive_node(static_cast<std::uint8_t>(j));
       can::DriveFeedback fb{m.q_rad[j], m.qd_radps[j], 0, counter};
@@ -160,6 +189,38 @@ struct RobotSim::Impl {
       }
     }
     prev_sync = counter;
+  }
+
+  // At SYNC: the periods since the last SYNC this drive answered that brought no
+  // command for it (a lost SYNC counts as one). Up to max_missed_commands in a row the
+  // last command is held; one more trips the drive as its watchdog would.
+  void count_missed_command(int j, int sync_steps, std::uint64_t now_ns) {
+    Drive& d = drive(j);
+    if (!d.expects_command || d.state != can::NmtState::kOperational) return;
+    const int missed = (d.got_command ? 0 : 1) + (sync_steps - 1);
+    if (missed == 0) {
+      d.missed_commands = 0;
+      return;
+    }
+    c.commands_missed += static_cast<std::uint64_t>(missed);
+    d.missed_commands += missed;
+    if (opt.max_missed_commands < 0 || d.missed_commands <= opt.max_missed_commands) return;
+    trip(j, now_ns, "no command for " + std::to_string(d.missed_commands) + " SYNC periods",
+         static_cast<std::uint32_t>(d.missed_commands));
+  }
+
+  // The watchdog's action: 0 V at once, EMCY 0x8250 once, pre-operational (CiA 301
+  // 0x1029). `detail` goes into the EMCY's vendor field.
+  void trip(int j, std::uint64_t now_ns, const std::string& why, std::uint32_t detail) {
+    Drive& d = drive(j);
+    d.watchdog = true;
+    d.missed_commands = 0;
+    d.expects_command = false;
+    ++c.watchdog_trips;
+    emcy(j, can::kEmcyRpdoTimeout, can::kErrRegGeneric | can::kErrRegCommunication, detail);
+    turn_off(j);
+    log(now_ns, "drive " + std::to_string(can::drive_node(static_cast<std::uint8_t>(j))) + " watchdog: " + why +
+                    " -> 0 V");
   }
 
   // Integrates the period from the last sample to this SYNC with the held voltages
@@ -213,7 +274,24 @@ struct RobotSim::Impl {
     }
     d.got_command = true;
     d.last_valid_ns = now_ns;
-    V_v[j] = cmd.voltage_v;
+    double v = cmd.voltage_v;
+    if (std::abs(v) > opt.voltage_limit_v) {
+      // The drive's own limit: whoever sent it, a command never drives past it.
+      v = std::copysign(opt.voltage_limit_v, v);
+      ++c.commands_over_limit;
+      if (!d.over_limit) {
+        emcy(j, can::kEmcyReferenceLimit, can::kErrRegGeneric | can::kErrRegVoltage,
+             static_cast<std::uint32_t>(std::min(std::abs(cmd.voltage_v) * 1e3, 16777215.0)));
+        char buf[96];
+        std::snprintf(buf, sizeof buf, "drive %u: command %.3f V beyond the %.1f V limit -> clamped", node,
+                      cmd.voltage_v, opt.voltage_limit_v);
+        log(now_ns, buf);
+      }
+      d.over_limit = true;
+    } else {
+      d.over_limit = false;
+    }
+    V_v[j] = v;
     if (have_sample) pending.V_v = V_v;
     ++c.commands_applied;
     if (++commands_this_tick == 3) commands_done_ns = now_ns;
@@ -229,7 +307,10 @@ struct RobotSim::Impl {
           case can::NmtCommandSpecifier::kStart:
             d.state = can::NmtState::kOperational;
             d.last_valid_ns = now_ns;
+            d.operational_since_ns = now_ns;
             d.watchdog = false;
+            d.expects_command = false;  // the next SYNC starts the count
+            d.missed_commands = 0;
             break;
           case can::NmtCommandSpecifier::kStop:
             d.state = can::NmtState::kStopped;
@@ -270,8 +351,15 @@ struct RobotSim::Impl {
         else ++c.other_frames;
         break;
       case can::MessageKind::kNmt: on_nmt(msg.nmt, now_ns); break;
+      case can::MessageKind::kFeedback:
+        if (ours(msg.node)) id_collision(msg.node, "feedback", now_ns);
+        else ++c.other_frames;
+        break;
       case can::MessageKind::kHeartbeat:
-        if (msg.node == can::kControllerNode && msg.heartbeat.state == can::NmtState::kStopped &&
+        if (msg.node == can::kControllerNode) last_controller_heartbeat_ns = now_ns;
+        if (ours(msg.node)) {
+          id_collision(msg.node, "heartbeat", now_ns);
+        } else if (msg.node == can::kControllerNode && msg.heartbeat.state == can::NmtState::kStopped &&
             result == End::kRunning && saw_controller_operational) {
           log(now_ns, "controller heartbeat: stopped");
           result = End::kControllerStopped;
@@ -293,6 +381,8 @@ struct RobotSim::Impl {
           char buf[96];
           std::snprintf(buf, sizeof buf, "controller EMCY 0x%04x faults 0x%x", msg.emcy.error_code, word);
           log(now_ns, buf);
+        } else if (ours(msg.node)) {
+          id_collision(msg.node, "EMCY", now_ns);
         } else {
           ++c.other_frames;
         }
@@ -301,27 +391,49 @@ struct RobotSim::Impl {
     }
   }
 
+  // Only our drives send with our node ids, and a socket never receives its own frames:
+  // such a frame comes from another node configured with the same id.
+  bool ours(std::uint8_t node) const { return can::is_drive_node(node, static_cast<int>(drives.size())); }
+  void id_collision(std::uint8_t node, const char* what, std::uint64_t now_ns) {
+    ++c.id_collisions;
+    const int j = can::joint_of_node(node);
+    if (drive(j).state != can::NmtState::kOperational) return;  // counted; already off
+    emcy(j, can::kEmcyIdCollision, can::kErrRegGeneric | can::kErrRegCommunication, 0);
+    turn_off(j);
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "drive %u: a %s frame with our id from another node (id collision) -> 0 V", node, what);
+    log(now_ns, buf);
+  }
+
   void poll(std::uint64_t now_ns) {
     const std::uint64_t wd_ns = seconds_to_ns(opt.watchdog_s);
     for (int j = 0; j < 3; ++j) {
       Drive& d = drive(j);
       if (d.state != can::NmtState::kOperational || now_ns - d.last_valid_ns < wd_ns) continue;
-      // Watchdog: 0 V at once, EMCY 0x8250 once, pre-operational (CiA 301 0x1029).
       const double late_s = static_cast<double>(now_ns - d.last_valid_ns) * 1e-9;
-      V_v[j] = 0.0;
-      if (have_sample) pending.V_v = V_v;
-      d.watchdog = true;
-      d.state = can::NmtState::kPreOperational;
-      ++c.watchdog_trips;
-      const std::uint8_t node = can::drive_node(static_cast<std::uint8_t>(j));
-      can::Emcy e{can::kEmcyRpdoTimeout, static_cast<std::uint8_t>(can::kErrRegGeneric | can::kErrRegCommunication),
-                  0, last_sync, static_cast<std::uint32_t>(std::min(late_s * 1e3, 16777215.0))};
-      hal::CanFrame f{};
-      if (can::encode(node, e, f)) emit(f);
-      heartbeat(j);
-      char buf[96];
-      std::snprintf(buf, sizeof buf, "drive %u watchdog: no valid command for %.1f ms -> 0 V", node, late_s * 1e3);
-      log(now_ns, buf);
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "no valid command for %.1f ms", late_s * 1e3);
+      trip(j, now_ns, buf, static_cast<std::uint32_t>(std::min(late_s * 1e3, 16777215.0)));
+    }
+    // Heartbeat consumer (CiA 301 0x1016): the controller's heartbeat, counted from the
+    // later of its last heartbeat and this drive's NMT start.
+    if (opt.heartbeat_consumer_s > 0.0) {
+      const std::uint64_t hb_ns = seconds_to_ns(opt.heartbeat_consumer_s);
+      for (int j = 0; j < 3; ++j) {
+        Drive& d = drive(j);
+        if (d.state != can::NmtState::kOperational) continue;
+        const std::uint64_t since = std::max(d.operational_since_ns, last_controller_heartbeat_ns);
+        if (now_ns - since < hb_ns) continue;
+        const double late_s = static_cast<double>(now_ns - since) * 1e-9;
+        ++c.heartbeat_losses;
+        emcy(j, can::kEmcyHeartbeat, can::kErrRegGeneric | can::kErrRegCommunication,
+             static_cast<std::uint32_t>(std::min(late_s * 1e3, 16777215.0)));
+        turn_off(j);
+        char buf[96];
+        std::snprintf(buf, sizeof buf, "drive %u: no controller heartbeat for %.1f ms -> 0 V",
+                      can::drive_node(static_cast<std::uint8_t>(j)), late_s * 1e3);
+        log(now_ns, buf);
+      }
     }
     if (now_ns >= next_heartbeat_ns) {
       for (int j = 0; j < 3; ++j) heartbeat(j);
@@ -344,6 +456,9 @@ struct RobotSim::Impl {
       if (d.state == can::NmtState::kOperational) {
         any_operational = true;
         t = std::min(t, d.last_valid_ns + wd_ns);
+        if (opt.heartbeat_consumer_s > 0.0)
+          t = std::min(t, std::max(d.operational_since_ns, last_controller_heartbeat_ns) +
+                              seconds_to_ns(opt.heartbeat_consumer_s));
       }
     }
     if (!any_operational && c.syncs > 0) t = std::min(t, last_sync_ns + seconds_to_ns(opt.idle_exit_s));
@@ -367,6 +482,7 @@ struct RobotSim::Impl {
     s.faults = controller_faults;
     s.first_fault_t_s = first_fault_t_s;
     trace::summarize(out.trace, s);
+    if (result == End::kPlantNonFinite) s.plant_non_finite_t_s = tick_time_s(k);  // not sampled: no row
     return out;
   }
 
@@ -394,6 +510,7 @@ struct RobotSim::Impl {
   bool have_sample = false;
   bool synced = false;  // a first SYNC was seen (tick 0)
   bool saw_controller_operational = false;
+  std::uint64_t last_controller_heartbeat_ns = 0;
   trace::TraceRow pending{};
   std::vector<trace::TraceRow> trace;
   unsigned controller_faults = 0;

@@ -7,6 +7,7 @@
 #include "repetita/model/toml_fields.hpp"
 #include "repetita/robot_sim/robot_sim.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -74,11 +75,21 @@ trace::Run run_codec_loopback(const scenario::Scenario& sc, const gaingen::Gener
   while (ctrl_port.receive(f, 0) == hal::Status::kOk) board.handle(f);
   if (!board.drives_operational()) throw std::runtime_error("codec loopback: drives did not become operational");
 
+  // The controller's heartbeat every 0.1 s of simulated time, as repetita-ctrl sends it
+  // (the drives' heartbeat consumer watches it).
+  auto send_heartbeat = [&](can::NmtState st) {
+    hal::CanFrame hb{};
+    if (can::encode(can::kControllerNode, can::Heartbeat{st}, hb)) board.send(hb);
+  };
+  send_heartbeat(can::NmtState::kOperational);
+  const long long heartbeat_ticks = std::max(1LL, std::llround(0.1 / sigma_s));
   double first_fault_t_s = -1.0;
   for (long long k = 0; k <= ticks; ++k) {
     now_ns = static_cast<std::uint64_t>(std::llround(static_cast<double>(k) * sigma_s * 1e9));
+    if (k > 0 && k % heartbeat_ticks == 0) send_heartbeat(can::NmtState::kOperational);
     const fw::LoopResult<kJoints> r = fw::run_one_tick(ctl, board);
     if (r.command.faults != 0 && first_fault_t_s < 0) first_fault_t_s = static_cast<double>(k) * sigma_s;
+    if (sim.end() != robot_sim::End::kRunning) break;  // e.g. the plant state became non-finite
   }
   send_nmt(can::NmtCommandSpecifier::kStop);
   trace::Run out = sim.finish();

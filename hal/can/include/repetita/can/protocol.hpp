@@ -104,10 +104,14 @@ inline constexpr std::uint8_t kStatusMask = 0x3;
 inline constexpr std::uint16_t kEmcyNoError = 0x0000;        // error reset
 inline constexpr std::uint16_t kEmcyGeneric = 0x1000;
 inline constexpr std::uint16_t kEmcyHeartbeat = 0x8130;      // heartbeat / life guard
+inline constexpr std::uint16_t kEmcyIdCollision = 0x8150;    // CAN-ID collision: another node sends our id
 inline constexpr std::uint16_t kEmcyPdoLength = 0x8210;      // PDO not processed: length
 inline constexpr std::uint16_t kEmcyRpdoTimeout = 0x8250;    // RPDO timeout (watchdog)
 inline constexpr std::uint16_t kEmcySoftware = 0x6000;       // controller internal fault
+inline constexpr std::uint16_t kEmcyReferenceLimit = 0x8612; // CiA 402 reference limit: a
+                                                             // command beyond the drive's limit
 inline constexpr std::uint8_t kErrRegGeneric = 0x01;
+inline constexpr std::uint8_t kErrRegVoltage = 0x04;
 inline constexpr std::uint8_t kErrRegCommunication = 0x10;
 inline constexpr std::uint8_t kErrRegManufacturer = 0x80;
 

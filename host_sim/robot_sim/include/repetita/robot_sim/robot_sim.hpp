@@ -10,9 +10,19 @@
 //     Feedback(c) while operational;
 //   - on VoltageCmd with counter == the last SYNC: applies it at once and holds it;
 //     repeated (second with the same counter) or stale counters are counted, ignored;
-//   - watchdog: no valid command for `watchdog_s` (wall/monotonic time) -> 0 V,
-//     feedback status bit1, EMCY 0x8250 once, heartbeat state pre-operational (127);
+//   - watchdog: no valid command for `watchdog_s` (wall/monotonic time), or for more
+//     than `max_missed_commands` SYNC periods in a row (a lost command frame is bridged
+//     by holding the last command, as industrial drives tolerate a configured number of
+//     missed cycles) -> 0 V, EMCY 0x8250 once, heartbeat state pre-operational (127);
 //     a new NMT Start resumes;
+//   - voltage limit: a command beyond +-voltage_limit_v (the drive's own parameter, not
+//     the controller's) is clamped to it and counted, EMCY 0x8612 on the first of a run
+//     of them (a spoofed or corrupt command never pushes a motor past its limit);
+//   - heartbeat consumer (CiA 301 0x1016): operational and no controller heartbeat for
+//     `heartbeat_consumer_s` -> 0 V, EMCY 0x8130, pre-operational;
+//   - node-id collision: a feedback, heartbeat or EMCY frame with one of our drives' ids
+//     that we did not send (a second robot or drive with the same ids on the bus) ->
+//     that drive 0 V, EMCY 0x8150, pre-operational;
 //   - heartbeat every `heartbeat_s`; NMT start/stop/pre-op honoured.
 // Plant time: the plant advances at each SYNC by the period that just ended, with
 // the voltage held during it (lockstep: exactly sigma per SYNC step and the command
@@ -38,7 +48,10 @@ struct Options {
   bool realtime = false;       // plant advances by the measured wall interval
   double time_scale = 1.0;     // real time: wall seconds per plant second
   double watchdog_s = 0.1;     // no valid command for this long -> 0 V (per drive)
+  int max_missed_commands = 3; // SYNC periods without a command bridged; -1 = not counted
   double heartbeat_s = 0.1;    // heartbeat period
+  double voltage_limit_v = 40.0;        // the drive's voltage limit (the paper's motors: 40 V)
+  double heartbeat_consumer_s = 1.0;    // controller heartbeat timeout; 0 = not watched
   long long max_ticks = -1;    // stop after this many SYNC ticks (-1: no limit)
   double idle_exit_s = 2.0;    // every drive tripped and no SYNC for this long -> exit
   // Fault injection (tests): every N-th tick drive 1 also sends a stale feedback
@@ -47,8 +60,9 @@ struct Options {
   int inject_every = 0;
 };
 
-// Why the simulation ended (process exit status: 0 for the first three, 3 otherwise).
-enum class End { kRunning, kNmtStop, kControllerStopped, kMaxTicks, kControllerLost };
+// Why the simulation ended (process exit status: 0 for the first three, 5 for a
+// non-finite plant state (trace::kExitPlantNonFinite), 3 otherwise).
+enum class End { kRunning, kNmtStop, kControllerStopped, kMaxTicks, kControllerLost, kPlantNonFinite };
 const char* end_name(End e);
 
 struct Counters {
@@ -63,11 +77,15 @@ struct Counters {
   std::uint64_t bad_length = 0;
   std::uint64_t bad_value = 0;          // out of range / not finite
   std::uint64_t other_frames = 0;       // valid frames not for the drives (feedback, EMCY of others)
-  std::uint64_t watchdog_trips = 0;
+  std::uint64_t watchdog_trips = 0;     // wall-time watchdog and missed-command trips
+  std::uint64_t commands_missed = 0;    // SYNC periods an operational drive got no command
   std::uint64_t feedback_encode_failed = 0;
   std::uint64_t send_failed = 0;
   std::uint64_t injected = 0;
   std::uint64_t controller_emcy = 0;
+  std::uint64_t commands_over_limit = 0;   // clamped to +-voltage_limit_v
+  std::uint64_t heartbeat_losses = 0;      // drives turned off by the heartbeat consumer
+  std::uint64_t id_collisions = 0;         // frames with our drives' ids we did not send
 };
 
 // What the drives know of the controller: the trajectory q_d, qd_d (sampled at
