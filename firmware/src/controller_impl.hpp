@@ -141,10 +141,48 @@ void Controller<N>::reset(std::uint32_t phase) {
     return;
   }
   s_ = State{};
+  for (std::uint32_t& n : ticks_outside_window_) n = 0u;
+  for (std::uint32_t& n : predicted_in_a_row_) n = 0u;
+  predicting_ = false;
   s_.phase = phase % cursor_.n_steps();
   s_.disturbance.configure(*variant_);
   s_.current_lag.configure(*variant_);
   s_.inputs.configure(variant_->actuation_delay_steps == 1u, static_cast<CurrentLag>(variant_->current_lag));
+}
+
+template <int N>
+bool Controller<N>::set_supervision(const Supervision<N>& v) {
+  if (!std::isfinite(v.following_error_rad) || !std::isfinite(v.following_error_time_s) ||
+      v.following_error_rad < 0.f || v.following_error_time_s < 0.f)
+    return false;
+  if (v.position_limits) {
+    for (int j = 0; j < N; ++j) {
+      if (!std::isfinite(v.q_min_rad[j]) || !std::isfinite(v.q_max_rad[j]) || v.q_min_rad[j] > v.q_max_rad[j])
+        return false;
+    }
+  }
+  if (!(sigma_s_ > 0.f)) return false;  // init() first: the time is counted in ticks
+  const float ticks = v.following_error_time_s / sigma_s_;
+  if (!(ticks < 4.0e9f)) return false;
+  supervision_ = v;
+  // floor, with a little slack so that 0.2 s / 1 ms is 200 ticks, not 199.
+  following_error_ticks_allowed_ = static_cast<std::uint32_t>(ticks + 1e-3f);
+  for (std::uint32_t& n : ticks_outside_window_) n = 0u;
+  return true;
+}
+
+// CiA 402 following-error window on the tick's e = q_d - q.
+template <int N>
+REPETITA_FW_INLINE bool Controller<N>::following_error_exceeded(const Command<N>& c) {
+  bool exceeded = false;
+  for (int j = 0; j < N; ++j) {
+    if (std::fabs(c.e_rad[j]) > supervision_.following_error_rad) {
+      if (++ticks_outside_window_[j] > following_error_ticks_allowed_) exceeded = true;
+    } else {
+      ticks_outside_window_[j] = 0u;
+    }
+  }
+  return exceeded;
 }
 
 template <int N>
@@ -180,6 +218,12 @@ REPETITA_FW_INLINE std::uint32_t Controller<N>::sample_faults(const Measurement<
   if (variant_->current_lag == static_cast<std::uint32_t>(CurrentLag::kMeasured) &&
       (!m.has_current || !detail::all_finite(m.i_a, N)))
     bad |= kFaultCurrentMissing;
+  if (supervision_.position_limits) {
+    for (int j = 0; j < N; ++j) {
+      // written so that a NaN (already a fault above) does not also count as a limit
+      if (m.q_rad[j] < supervision_.q_min_rad[j] || m.q_rad[j] > supervision_.q_max_rad[j]) bad |= kFaultPositionLimit;
+    }
+  }
   if (s_.started) {
     if (m.timestamp_ns <= s_.last_timestamp_ns) bad |= kFaultStaleMeasurement;
     if (settings_.check_deadline) {
@@ -192,15 +236,47 @@ REPETITA_FW_INLINE std::uint32_t Controller<N>::sample_faults(const Measurement<
   return bad;
 }
 
+// Counts the consecutive predicted ticks per joint; false when a joint would exceed
+// max_predicted_ticks, or nothing can be predicted from (no previous tick, or a law that
+// needs the measured current, which a lost frame did not bring either).
+template <int N>
+bool Controller<N>::may_predict(std::uint32_t missing) {
+  if (missing == 0u) {
+    if (predicting_) {
+      for (std::uint32_t& n : predicted_in_a_row_) n = 0u;
+      predicting_ = false;
+    }
+    return true;
+  }
+  if (!s_.started || variant_->current_lag == static_cast<std::uint32_t>(CurrentLag::kMeasured)) return false;
+  bool ok = true;
+  for (int j = 0; j < N; ++j) {
+    if ((missing & (1u << j)) == 0u) predicted_in_a_row_[j] = 0u;
+    else if (++predicted_in_a_row_[j] > settings_.max_predicted_ticks) ok = false;
+  }
+  predicting_ = true;
+  return ok;
+}
+
 template <int N>
 Command<N> Controller<N>::tick(const Measurement<N>& m, float measured_period_s) {
   if (faults_ != kFaultNone) return safe_command();
+  const std::uint32_t missing = m.missing_joints & ((1u << N) - 1u);
+  if (!may_predict(missing)) {
+    enter_safe_state(kFaultFeedbackMissing);
+    return safe_command();
+  }
   const std::uint32_t bad = sample_faults(m, measured_period_s);
   if (bad != kFaultNone) {
     enter_safe_state(bad);
     return safe_command();
   }
-  return (this->*law_)(m);
+  const Command<N> c = (this->*law_)(m, missing);
+  if (supervision_.following_error_rad > 0.f && c.faults == kFaultNone && following_error_exceeded(c)) {
+    enter_safe_state(kFaultFollowingError);
+    return safe_command();
+  }
+  return c;
 }
 
 // For a drive that applies each command one period late (docs/derivation.md §11): the
@@ -231,7 +307,7 @@ REPETITA_FW_INLINE void Controller<N>::predict_late_drive(std::uint32_t k, const
 // (32) -> (25) -> (18) -> history for (25) at k+1.
 template <int N>
 template <DisturbanceEstimator D, CurrentLag L, bool kLateDrive>
-Command<N> Controller<N>::law(const Measurement<N>& m) {
+Command<N> Controller<N>::law(const Measurement<N>& m, std::uint32_t predicted) {
   using T = EigenTypes<N>;
   const std::uint32_t k = s_.phase;
 
@@ -242,6 +318,9 @@ Command<N> Controller<N>::law(const Measurement<N>& m) {
   cursor_.step_at(at_k, now, D == DisturbanceEstimator::kObserver);
   float x[kStates];
   cursor_.tracking_error(at_k, m, x);
+  if (predicted != 0u)  // lost readings: may_predict() has checked the history exists
+    s_.disturbance.template predict<D>(predicted, s_.previous_step(), s_.inputs.template acted_input<kLateDrive>(),
+                                       sigma_s_, x);
   if (!s_.started) {
     // x_{-1} = x_0, u_{-1} = 0; step -1 of the periodic table is phase k-1 mod N.
     cursor_.step_at(cursor_.previous(k), s_.steps[s_.previous_slot]);
@@ -260,7 +339,9 @@ Command<N> Controller<N>::law(const Measurement<N>& m) {
   // The joint velocity as the estimate sees it, and the armature current now.
   float qd_now[N];
   for (int j = 0; j < N; ++j)
-    qd_now[j] = (D == DisturbanceEstimator::kObserver) ? now.qd_d_radps[j] - x_fb[N + j] : m.qd_radps[j];
+    qd_now[j] = (D == DisturbanceEstimator::kObserver || (predicted & (1u << j)) != 0u)
+                    ? now.qd_d_radps[j] - x_fb[N + j]
+                    : m.qd_radps[j];
   float i_now[N];
   s_.current_lag.template current_now<L>(m, s_.inputs.template acted_voltage<kLateDrive>(), qd_now, i_now);
 
@@ -322,6 +403,7 @@ Command<N> Controller<N>::law(const Measurement<N>& m) {
     enter_safe_state(kFaultNonFiniteCommand);
     return safe_command();
   }
+  if (predicted != 0u) status |= kStatusPredicted;
   c.status = status;
   c.saturated = (status & kStatusVoltageLimitAny) != 0u;
   c.faults = faults_;

@@ -36,6 +36,9 @@ const char* fault_name(std::uint32_t fault_bit) {
     case kFaultNonFinitePeriod: return "non_finite_period";
     case kFaultNonFiniteCommand: return "non_finite_command";
     case kFaultCurrentMissing: return "current_missing";
+    case kFaultBusConflict: return "bus_conflict";
+    case kFaultFollowingError: return "following_error";
+    case kFaultPositionLimit: return "position_limit";
     default: return "unknown";
   }
 }

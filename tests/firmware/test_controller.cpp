@@ -13,6 +13,7 @@
 #include <limits>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "repetita/firmware/controller.hpp"
 #include "repetita/firmware/testing/synthetic_table.hpp"
@@ -658,6 +659,10 @@ TEST_CASE("fw faults: stable codes", "[firmware]") {
   CHECK(kFaultNonFinitePeriod == 0x80u);
   CHECK(kFaultNonFiniteCommand == 0x100u);
   CHECK(kFaultCurrentMissing == 0x200u);
+  CHECK(kFaultBusConflict == 0x400u);
+  CHECK(kFaultFollowingError == 0x800u);
+  CHECK(kFaultPositionLimit == 0x1000u);
+  CHECK(std::string(fault_name(kFaultFollowingError)) == "following_error");
   CHECK(static_cast<int>(TableError::kCrcMismatch) == 10);
   CHECK(static_cast<int>(TableError::kBadEstimator) == 12);
   CHECK(static_cast<int>(TableError::kJointCountMismatch) == 13);
@@ -667,6 +672,7 @@ TEST_CASE("fw faults: stable codes", "[firmware]") {
   for (int j = 0; j < kMaxJoints; ++j) CHECK(status_voltage_limit(j) == (1u << j));
   CHECK(kStatusVoltageLimitAny == 0x7Fu);
   CHECK(kStatusTdcOff == 0x100u);
+  CHECK(kStatusPredicted == 0x200u);
   CHECK((kStatusVoltageLimitAny & kStatusTdcOff) == 0u);
   CHECK(kTableFormatVersion == 3u);
 }
@@ -765,6 +771,191 @@ TEMPLATE_TEST_CASE("fw faults: missing feedback and explicit latch", "[firmware]
     c.latch_fault(kFaultHalError);
     return c.tick(meas<N>(0.9f, 0.5f, ts += 1000), 1e-3f);
   });
+}
+
+TEMPLATE_TEST_CASE("fw predict: lost readings are predicted from the model for up to max_predicted_ticks",
+                   "[firmware]", FW_JOINT_COUNTS) {
+  constexpr int N = TestType::value;
+  // The linear plant of the TDC case above, whose model the table holds exactly: with
+  // a constant disturbance the one-step prediction is the true state, so a run with
+  // lost readings must follow the run without them, and the estimate must be held.
+  const double s = 1.0 / 16.0, b = 1.0 / 16.0, k1 = 4.0, k2 = 8.0;
+  double Al[N][N] = {};
+  for (int i = 0; i < N; ++i) {
+    Al[i][i] = 1.0;
+    if (i + 1 < N) Al[i][i + 1] = (i % 2 == 0) ? 0.0078125 : -0.0078125;
+  }
+  double d[N], x0[2 * N];
+  for (int j = 0; j < N; ++j) {
+    d[j] = 0.8 - 0.3 * j;
+    x0[j] = 0.02 - 0.005 * j;
+    x0[N + j] = 0.01 * (j % 2 == 0 ? 1 : -1);
+  }
+  OwnedTable<N> t = make_zero_table<N>(8, 1, float(s), 1e4f);
+  for (TableStep<N>& st : t.steps) {
+    for (int i = 0; i < N; ++i) {
+      st.K[i * 2 * N + i] = float(k1);
+      st.K[i * 2 * N + N + i] = float(k2);
+      st.pinvB_lower[i * N + i] = float(1.0 / b);
+      st.B_lower[i * N + i] = float(b);
+      for (int c2 = 0; c2 < N; ++c2) st.A_lower[i * N + c2] = float(Al[i][c2]);
+    }
+  }
+  t.seal();
+  auto plant_step = [&](double* x, const double* u) {
+    double nx[2 * N];
+    for (int i = 0; i < N; ++i) {
+      nx[i] = x[i] + s * x[N + i];
+      nx[N + i] = b * (u[i] + d[i]);
+      for (int c2 = 0; c2 < N; ++c2) nx[N + i] += Al[i][c2] * x[N + c2];
+    }
+    std::copy(nx, nx + 2 * N, x);
+  };
+  // missing(k): the joints whose reading is lost at tick k.
+  auto run = [&](auto missing, std::vector<Command<N>>& out) {
+    Controller<N> c;
+    Settings set;
+    set.max_predicted_ticks = 3u;
+    REQUIRE(c.init(t.view(), set) == TableError::kOk);
+    double x[2 * N];
+    std::copy(x0, x0 + 2 * N, x);
+    for (int k = 0; k < 120; ++k) {
+      Measurement<N> m{};
+      m.missing_joints = missing(k);
+      for (int j = 0; j < N; ++j) {
+        const bool lost = (m.missing_joints & (1u << j)) != 0u;
+        m.q_rad[j] = lost ? 123.f : float(-x[j]);  // a lost reading's values are not used
+        m.qd_radps[j] = lost ? -7.f : float(-x[N + j]);
+      }
+      m.timestamp_ns = std::uint64_t(k + 1) * 62500000u;
+      const Command<N> cmd = c.tick(m, float(s));
+      out.push_back(cmd);
+      if (cmd.faults != 0u) return;
+      double u[N];
+      for (int j = 0; j < N; ++j) u[j] = -double(cmd.V_v[j]);
+      plant_step(x, u);
+    }
+  };
+  std::vector<Command<N>> ref, lossy, burst;
+  run([](int) { return 0u; }, ref);
+  const std::uint32_t all = (1u << N) - 1u;
+  // The last joint lost on 3 ticks in a row, every joint on 2 (a lost SYNC), then one.
+  run([&](int k) {
+    if (k >= 30 && k < 33) return 1u << (N - 1);
+    if (k == 60 || k == 61 || k == 90) return all;
+    return 0u;
+  }, lossy);
+  REQUIRE(lossy.size() == ref.size());
+  for (std::size_t k = 0; k < ref.size(); ++k) {
+    INFO("tick " << k);
+    CHECK(lossy[k].faults == 0u);
+    const bool predicted = (k >= 30 && k < 33) || k == 60 || k == 61 || k == 90;
+    CHECK(((lossy[k].status & kStatusPredicted) != 0u) == predicted);
+    for (int j = 0; j < N; ++j) {
+      CHECK(lossy[k].V_v[j] == Approx(ref[k].V_v[j]).margin(1e-4));
+      CHECK(lossy[k].e_rad[j] == Approx(ref[k].e_rad[j]).margin(1e-6));
+      // the estimate is held on a predicted tick: u2 as on the tick before
+      if (predicted) CHECK(lossy[k].u2_v[j] == Approx(lossy[k - 1].u2_v[j]).margin(1e-4));
+    }
+  }
+  // Four in a row: the fourth latches feedback_missing and commands 0 V.
+  run([&](int k) { return (k >= 40 && k < 44) ? 1u : 0u; }, burst);
+  REQUIRE(burst.size() == 44u);
+  CHECK(burst[42].faults == 0u);
+  CHECK(burst[43].faults == kFaultFeedbackMissing);
+  for (int j = 0; j < N; ++j) CHECK(burst[43].V_v[j] == 0.f);
+  // Nothing to predict from on the very first tick; and max_predicted_ticks = 0 is the
+  // old rule: the first missing reading latches.
+  Controller<N> c;
+  Settings set;
+  set.max_predicted_ticks = 3u;
+  REQUIRE(c.init(t.view(), set) == TableError::kOk);
+  Measurement<N> m0 = meas<N>(0.f, 0.f, 1000);
+  m0.missing_joints = 1u;
+  CHECK(c.tick(m0, float(s)).faults == kFaultFeedbackMissing);
+  REQUIRE(c.init(t.view(), Settings{}) == TableError::kOk);
+  CHECK(c.tick(meas<N>(0.f, 0.f, 1000), float(s)).faults == 0u);
+  Measurement<N> m1 = meas<N>(0.f, 0.f, 2000);
+  m1.missing_joints = 1u;
+  CHECK(c.tick(m1, float(s)).faults == kFaultFeedbackMissing);
+}
+
+TEMPLATE_TEST_CASE("fw supervision: the following-error window latches after its time, not before", "[firmware]",
+                   FW_JOINT_COUNTS) {
+  constexpr int N = TestType::value;
+  const OwnedTable<N> t = hand_table<N>(4, 1);  // q_d = 1 rad on every joint, sigma 1 ms
+  Controller<N> c;
+  REQUIRE(c.init(t.view()) == TableError::kOk);
+  Supervision<N> sv;
+  sv.following_error_rad = 0.1f;
+  sv.following_error_time_s = 0.005f;  // 5 ticks outside the window are allowed
+  REQUIRE(c.set_supervision(sv));
+  std::uint64_t ts = 0;
+  // Inside the window (e = 0.05 rad): never.
+  for (int k = 0; k < 20; ++k) REQUIRE(c.tick(meas<N>(0.95f, 0.f, ts += 1000), 1e-3f).faults == 0u);
+  // Outside on the last joint only: 5 ticks pass, the 6th latches, 0 V.
+  for (int k = 0; k < 5; ++k) {
+    Measurement<N> m = meas<N>(0.95f, 0.f, ts += 1000);
+    m.q_rad[N - 1] = 0.5f;
+    REQUIRE(c.tick(m, 1e-3f).faults == 0u);
+  }
+  // Back inside restarts the count.
+  REQUIRE(c.tick(meas<N>(0.95f, 0.f, ts += 1000), 1e-3f).faults == 0u);
+  for (int k = 0; k < 5; ++k) {
+    Measurement<N> m = meas<N>(0.95f, 0.f, ts += 1000);
+    m.q_rad[N - 1] = 1.5f;  // the other sign
+    REQUIRE(c.tick(m, 1e-3f).faults == 0u);
+  }
+  Measurement<N> m = meas<N>(0.95f, 0.f, ts += 1000);
+  m.q_rad[N - 1] = 1.5f;
+  const Command<N> f = c.tick(m, 1e-3f);
+  CHECK(f.faults == kFaultFollowingError);
+  for (int j = 0; j < N; ++j) CHECK(f.V_v[j] == 0.f);
+  CHECK(c.tick(meas<N>(1.f, 0.f, ts += 1000), 1e-3f).faults == kFaultFollowingError);  // latched
+  c.reset();
+  CHECK(c.tick(meas<N>(1.f, 0.f, ts += 1000), 1e-3f).faults == 0u);
+}
+
+TEMPLATE_TEST_CASE("fw supervision: a position outside the joint limits latches before the law runs", "[firmware]",
+                   FW_JOINT_COUNTS) {
+  constexpr int N = TestType::value;
+  Supervision<N> sv;
+  sv.position_limits = true;
+  for (int j = 0; j < N; ++j) {
+    sv.q_min_rad[j] = 0.f;
+    sv.q_max_rad[j] = 2.f;
+  }
+  check_latch<N>(kFaultPositionLimit, [sv](Controller<N>& c, std::uint64_t& ts) {
+    REQUIRE(c.set_supervision(sv));
+    Measurement<N> m = meas<N>(0.9f, 0.5f, ts += 1000);
+    m.q_rad[N - 1] = 2.01f;
+    return c.tick(m, 1e-3f);
+  });
+  check_latch<N>(kFaultPositionLimit, [sv](Controller<N>& c, std::uint64_t& ts) {
+    REQUIRE(c.set_supervision(sv));
+    Measurement<N> m = meas<N>(0.9f, 0.5f, ts += 1000);
+    m.q_rad[0] = -0.01f;
+    return c.tick(m, 1e-3f);
+  });
+  // Bad settings are refused and change nothing.
+  const OwnedTable<N> t = hand_table<N>(4, 1);
+  Controller<N> c;
+  Supervision<N> early;
+  early.following_error_rad = 0.1f;
+  CHECK_FALSE(c.set_supervision(early));  // before init(): no sigma to count ticks with
+  REQUIRE(c.init(t.view()) == TableError::kOk);
+  Supervision<N> bad = sv;
+  bad.q_min_rad[0] = 3.f;  // min > max
+  CHECK_FALSE(c.set_supervision(bad));
+  bad = sv;
+  bad.following_error_rad = std::numeric_limits<float>::quiet_NaN();
+  CHECK_FALSE(c.set_supervision(bad));
+  bad = sv;
+  bad.following_error_time_s = -1.f;
+  CHECK_FALSE(c.set_supervision(bad));
+  CHECK_FALSE(c.supervision().position_limits);
+  Measurement<N> far = meas<N>(50.f, 0.f, 1000);
+  CHECK(c.tick(far, 1e-3f).faults == 0u);  // supervision off by default
 }
 
 TEMPLATE_TEST_CASE("fw faults: tick before init commands 0 V", "[firmware]", FW_JOINT_COUNTS) {

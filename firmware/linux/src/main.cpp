@@ -174,13 +174,34 @@ int main(int argc, char** argv) {
   app.add_option("--deadline-tolerance-s", settings.deadline_tolerance_s,
                  "real time: fault when the measured period exceeds sigma + this")->capture_default_str();
   app.add_option("--feedback-timeout-s", feedback_timeout_s,
-                 "feedback deadline after SYNC (default: lockstep 1 s, real time 0.5 sigma)");
+                 "feedback deadline after SYNC; a drive silent by then is predicted (default: lockstep 0.2 s, "
+                 "real time 0.5 sigma)");
+  settings.max_predicted_ticks = 3u;
+  app.add_option("--max-predicted-ticks", settings.max_predicted_ticks,
+                 "ticks in a row a drive's missing feedback is predicted from the model before feedback_missing "
+                 "latches (0: the first missing feedback latches it)")
+      ->check(CLI::Range(0u, 1000u))->capture_default_str();
   app.add_option("--time-scale", time_scale, "real time: wall seconds per plant second (scaled real time on slow "
                  "emulators; times given here are plant time)")->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--fault-ticks", fault_ticks, "ticks (at 0 V) run after a fault latches before stopping")->capture_default_str();
   app.add_option("--wait-drives-s", wait_drives_s, "time to wait for the drives to become operational")->capture_default_str();
   app.add_option("--inject-every", inject_every, "test: every N ticks also send a stale and a repeated command with a wrong voltage to drive 1")->capture_default_str();
   app.add_option("--out", out_dir, "output directory")->required();
+  // Motion supervision (fw::Supervision): the window default is above the paper's
+  // largest initial error (1 rad, Simulation 1) so its cases run; tighten it for an arm.
+  fw::Supervision<kJoints> supervision;
+  supervision.following_error_rad = 1.5f;
+  supervision.following_error_time_s = 0.2f;
+  app.add_option("--following-error-rad", supervision.following_error_rad,
+                 "fault when |q_d - q| of a joint stays above this (0 = off)")
+      ->check(CLI::Range(0.0f, 100.0f))->capture_default_str();
+  app.add_option("--following-error-time-s", supervision.following_error_time_s,
+                 "... for longer than this")->check(CLI::Range(0.0f, 1000.0f))->capture_default_str();
+  std::vector<float> q_min, q_max;
+  app.add_option("--q-min-rad", q_min, "joint position limits, one per joint, comma separated (fault below)")
+      ->delimiter(',')->expected(kJoints)->check(CLI::Range(-1000.0f, 1000.0f));
+  app.add_option("--q-max-rad", q_max, "joint position limits, one per joint (fault above); with --q-min-rad")
+      ->delimiter(',')->expected(kJoints)->check(CLI::Range(-1000.0f, 1000.0f));
   CLI11_PARSE(app, argc, argv);
 
   const Table* table = find_table(table_name);
@@ -197,10 +218,28 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "repetita-ctrl: table %s rejected: %s\n", table->name, fw::table_error_name(te));
     return 1;
   }
+  if (q_min.empty() != q_max.empty()) {
+    std::fprintf(stderr, "repetita-ctrl: --q-min-rad and --q-max-rad: expected both or neither\n");
+    return 2;
+  }
+  if (!q_min.empty()) {
+    supervision.position_limits = true;
+    for (int j = 0; j < kJoints; ++j) {
+      supervision.q_min_rad[j] = q_min[static_cast<std::size_t>(j)];
+      supervision.q_max_rad[j] = q_max[static_cast<std::size_t>(j)];
+    }
+  }
+  if (!ctl.set_supervision(supervision)) {
+    std::fprintf(stderr, "repetita-ctrl: --q-min-rad/--q-max-rad: expected q_min <= q_max on every joint\n");
+    return 2;
+  }
   const double sigma_s = static_cast<double>(ctl.sigma_s());
   if (duration_s < 0) duration_s = sigma_s * static_cast<double>(ctl.n_steps());
   const long long ticks = std::llround(duration_s / sigma_s);
-  if (feedback_timeout_s < 0) feedback_timeout_s = realtime ? 0.5 * sigma_s : 1.0;
+  // Lockstep: long enough for a User-Mode Linux guest (a SYNC -> feedback round trip
+  // takes ~4 ms there, and the guest stalls when its host is loaded), short enough that a
+  // lost frame costs little; a real bus needs a few ms.
+  if (feedback_timeout_s < 0) feedback_timeout_s = realtime ? 0.5 * sigma_s : 0.2;
 
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
@@ -281,7 +320,7 @@ int main(int argc, char** argv) {
     Recorder rec;
     rec.trace.reserve(static_cast<std::size_t>(ticks) + 1);
     std::vector<std::int64_t> compute_ns, cycle_ns;
-    long long missed = 0, fault_countdown = -1, done_ticks = 0;
+    long long missed = 0, fault_countdown = -1, done_ticks = 0, predicted_ticks = 0;
     std::uint32_t reported_faults = 0;
     std::uint64_t next_hb = monotonic_now_ns() + 100'000'000u;
     fw::TableStep<kJoints> step{};
@@ -289,6 +328,7 @@ int main(int argc, char** argv) {
     for (long long k = 0; k <= ticks && g_signal == 0; ++k) {
       const fw::LoopResult<kJoints> r = realtime ? fw::run_one_tick(ctl, rt_board) : fw::run_one_tick(ctl, lock_board);
       ++done_ticks;
+      if ((r.command.status & fw::kStatusPredicted) != 0u) ++predicted_ticks;
       const hal::EncoderSample<kJoints>& s = realtime ? rt_board.last_sample() : lock_board.last_sample();
       const std::uint64_t fb_done = realtime ? rt_board.feedback_done_ns() : lock_board.feedback_done_ns();
       const std::uint64_t w_done = realtime ? rt_board.write_done_ns() : lock_board.write_done_ns();
@@ -330,8 +370,9 @@ int main(int argc, char** argv) {
         reported_faults = r.command.faults;
       }
       if (fault_countdown >= 0 && fault_countdown-- == 0) break;
-      // Heartbeat: lockstep reads the clock every 64 ticks only (a syscall in UML).
-      if (!realtime && (k & 63) != 0) continue;
+      // Heartbeat: lockstep reads the clock every 64 ticks only (a syscall in UML), and
+      // after a tick that waited out a feedback timeout (that wait is wall time).
+      if (!realtime && (k & 63) != 0 && (r.command.status & fw::kStatusPredicted) == 0u) continue;
       const std::uint64_t now = monotonic_now_ns();
       if (now >= next_hb) {
         send_heartbeat(can::NmtState::kOperational);
@@ -383,13 +424,16 @@ int main(int argc, char** argv) {
     write_text(out_dir + "/timing.json", timing.dump(2) + "\n");
     nlohmann::json st;
     st["frames"] = {{"feedback_ok", c.feedback_ok}, {"feedback_stale", c.feedback_stale},
-                    {"feedback_repeated", c.feedback_repeated}, {"feedback_timeouts", c.feedback_timeouts},
+                    {"feedback_repeated", c.feedback_repeated}, {"feedback_timeouts", c.feedback_timeouts}, {"feedback_missing", c.feedback_missing},
                     {"bad_unknown_id", c.bad_unknown_id}, {"bad_length", c.bad_length}, {"bad_value", c.bad_value},
                     {"other_frames", c.other_frames}, {"drive_heartbeats", c.drive_heartbeats},
                     {"drive_emcy", c.drive_emcy}, {"send_failed", c.send_failed}, {"encode_failed", c.encode_failed},
-                    {"injected", c.injected}};
+                    {"injected", c.injected}, {"foreign_sync", c.foreign_sync},
+                    {"foreign_commands", c.foreign_commands}, {"feedback_jumps", c.feedback_jumps}};
     st["socket"] = {{"tx_frames", bs.tx_frames}, {"tx_failed", bs.tx_failed}, {"rx_frames", bs.rx_frames},
                     {"rx_error_frames", bs.rx_error_frames}, {"rx_ignored", bs.rx_ignored}, {"rx_dropped", bs.rx_dropped}};
+    st["predicted_ticks"] = predicted_ticks;
+    st["max_predicted_ticks"] = settings.max_predicted_ticks;
     st["faults"] = ctl.faults();
     st["fault_names"] = fault_names(ctl.faults());
     st["first_fault_t_s"] = rec.first_fault_t_s;

@@ -44,4 +44,21 @@ REPETITA_FW_INLINE void DisturbanceEstimate<N>::update(const float (&x)[kStates]
   }
 }
 
+template <int N>
+template <DisturbanceEstimator E>
+REPETITA_FW_INLINE void DisturbanceEstimate<N>::predict(std::uint32_t joints, const TableStep<N>& before,
+                                                        const float (&acted)[N], float sigma_s,
+                                                        float (&x)[kStates]) const {
+  using T = EigenTypes<N>;
+  const typename T::CMapState base(E == DisturbanceEstimator::kObserver ? x_hat_ : x_prev_);
+  const typename T::Vec v_pred = typename T::CMapMat(before.A_lower) * base.template tail<N>() +
+                                 typename T::CMapMat(before.B_lower) * typename T::CMapVec(acted) -
+                                 typename T::CMapVec(d_v_);
+  for (int j = 0; j < N; ++j) {
+    if ((joints & (1u << j)) == 0u) continue;
+    x[j] = base(j) + sigma_s * base(N + j);
+    x[N + j] = v_pred(j);
+  }
+}
+
 }  // namespace repetita::fw

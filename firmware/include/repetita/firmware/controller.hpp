@@ -47,6 +47,24 @@ struct Settings {
   bool tdc_enabled = true;          // false: u2 = 0 (the paper's Simulation 3)
   float deadline_tolerance_s = 0.f; // fault when measured period > sigma + this
   bool check_deadline = true;       // false: ignore the measured period (offline replay)
+  // A joint whose reading is missing (Measurement::missing_joints) is predicted for up
+  // to this many consecutive ticks (status kStatusPredicted); one more latches
+  // kFaultFeedbackMissing. 0: the first missing reading latches it.
+  std::uint32_t max_predicted_ticks = 0u;
+};
+
+// Motion supervision (CiA 402 style), checked every tick; off by default so a replay
+// of the paper's cases is unchanged. Following error: |q_d,j - q_j| above
+// `following_error_rad` on more than floor(following_error_time_s / sigma) consecutive
+// ticks latches kFaultFollowingError. Position limits: a measured q_j outside
+// [q_min_rad[j], q_max_rad[j]] latches kFaultPositionLimit before the law runs.
+template <int N>
+struct Supervision {
+  float following_error_rad = 0.f;     // window; 0 = not checked
+  float following_error_time_s = 0.f;  // how long the error may stay outside it
+  bool position_limits = false;
+  float q_min_rad[N] = {};
+  float q_max_rad[N] = {};
 };
 
 // What one tick commands, plus the diagnostics the SIL trace records.
@@ -82,6 +100,7 @@ class Controller {
 
   // One control period. `measured_period_s` is the time since the previous tick as
   // the tick source measured it (unchecked on the first tick after init/reset).
+  // Joints flagged in m.missing_joints are predicted (Settings::max_predicted_ticks).
   Command<N> tick(const Measurement<N>& m, float measured_period_s);
 
   // No measurement arrived this period (e.g. CAN feedback timeout): latches
@@ -97,6 +116,11 @@ class Controller {
   void reset(std::uint32_t phase = 0u);
 
   void set_tdc_enabled(bool on) { settings_.tdc_enabled = on; }
+
+  // Sets the motion supervision; false (and nothing changed) if a value is not finite,
+  // the window or time is negative, or a joint's q_min > q_max. Call after init().
+  bool set_supervision(const Supervision<N>& s);
+  const Supervision<N>& supervision() const { return supervision_; }
 
   // Everything tick() carries from one period to the next, by component. Exposed so
   // that the gain generator can probe tick() as the linear map it is (its stability
@@ -141,9 +165,10 @@ class Controller {
 
  private:
   // The law for one variant, chosen at init() (firmware/src/controller_impl.hpp).
-  using Law = Command<N> (Controller::*)(const Measurement<N>&);
+  using Law = Command<N> (Controller::*)(const Measurement<N>&, std::uint32_t predicted);
   template <DisturbanceEstimator D, CurrentLag L, bool kLateDrive>
-  Command<N> law(const Measurement<N>& m);
+  Command<N> law(const Measurement<N>& m, std::uint32_t predicted);
+  bool may_predict(std::uint32_t missing);
   static Law law_for(const LawVariant<N>& v);
   template <CurrentLag L>
   void predict_late_drive(std::uint32_t k, const TableStep<N>& now, const float* u2_k, const float (&qd_now)[N],
@@ -152,6 +177,7 @@ class Controller {
   Command<N> safe_command() const;  // the one "all off" path: 0 V, current fault word
   void enter_safe_state(std::uint32_t fault_bits);
   std::uint32_t sample_faults(const Measurement<N>& m, float measured_period_s) const;
+  bool following_error_exceeded(const Command<N>& c);
 
   TableCursor<N> cursor_{};
   const LawVariant<N>* variant_ = nullptr;
@@ -161,6 +187,11 @@ class Controller {
   float v_max_v_ = 0.f;
   std::uint32_t faults_ = kFaultNotInitialized;
   State s_{};
+  Supervision<N> supervision_{};
+  std::uint32_t following_error_ticks_allowed_ = 0u;
+  std::uint32_t ticks_outside_window_[N] = {};  // consecutive, per joint
+  std::uint32_t predicted_in_a_row_[N] = {};    // consecutive predicted ticks, per joint
+  bool predicting_ = false;                      // some count above is not 0
 };
 
 // Table values at phase p (0 <= p < N), interpolated per the header; exposed for

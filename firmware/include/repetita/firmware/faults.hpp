@@ -28,6 +28,11 @@ enum Fault : std::uint32_t {
                                           // finite but absurd measurement or table value)
   kFaultCurrentMissing = 1u << 9,         // the table's law needs the measured current and
                                           // the sample has none, or a non-finite one
+  kFaultBusConflict = 1u << 10,           // the board saw what only this controller or its
+                                          // drives may send from another node (a second
+                                          // master's SYNC or commands, a feedback jump)
+  kFaultFollowingError = 1u << 11,        // |q_d - q| beyond the window for too long
+  kFaultPositionLimit = 1u << 12,         // a measured joint position outside its limits
 };
 
 // Bit flags in the status word (Command::status): limits active this tick, not faults.
@@ -36,6 +41,7 @@ enum StatusBit : std::uint32_t {
   kStatusVoltageLimitJoint0 = 1u << 0,  // bit j (0 <= j < kMaxJoints): motor j clamped
                                         // at +-v_max (eq. 18); see status_voltage_limit()
   kStatusTdcOff = 1u << 8,              // time-delay term disabled (u2 = 0, Simulation 3)
+  kStatusPredicted = 1u << 9,           // some joint's reading was missing: predicted
 };
 static_assert(kMaxJoints <= 8, "the voltage-limit bits must stay below kStatusTdcOff");
 

@@ -14,7 +14,20 @@
 #include "repetita/hal/motor.hpp"
 #include "repetita/hal/tick_source.hpp"
 
+#include <cstdint>
+#include <type_traits>
+#include <utility>
+
 namespace repetita::fw {
+
+// A board may also report faults of its own bus or devices that no HAL status carries
+// (e.g. a second master on the CAN bus): `std::uint32_t board_faults()` returning Fault
+// bits; run_one_tick latches them before the tick, so the tick commands 0 V.
+template <class T, class = void>
+struct has_board_faults : std::false_type {};
+template <class T>
+struct has_board_faults<T, std::enable_if_t<std::is_same_v<decltype(std::declval<T&>().board_faults()), std::uint32_t>>>
+    : std::true_type {};
 
 template <int N>
 struct LoopResult {
@@ -40,6 +53,9 @@ LoopResult<N> run_one_tick(Controller<N>& ctl, Hal& hal) {
   const Status ts = hal.wait(tick);
   repetita::hal::EncoderSample<N> sample{};
   const Status rs = (ts == Status::kOk) ? hal.read(sample) : Status::kOk;
+  if constexpr (has_board_faults<Hal>::value) {
+    if (const std::uint32_t bf = hal.board_faults(); bf != kFaultNone) ctl.latch_fault(bf);
+  }
   if (ts != Status::kOk) {
     ctl.latch_fault(kFaultHalError);
     r.status = ts;

@@ -36,6 +36,16 @@ class DisturbanceEstimate {
   void update(const float (&x)[kStates], const TableStep<N>& before, const float (&acted)[N], float sigma_s,
               bool tdc_enabled, float (&x_fb)[kStates], float (&d)[N]);
 
+  // A joint whose reading did not arrive (bit j of `joints`): x_k's rows j and N+j
+  // replaced by the one-step prediction from x_{k-1} (or x^ for the observer), the model
+  // of step k-1, the input that acted and the last estimate d_{k-1}:
+  //   e^_k = e_{k-1} + sigma ed_{k-1},  ed^_k = A_lower ed_{k-1} + B_lower a_{k-1} - d_{k-1}.
+  // Fed to update(), it reproduces d_{k-1} (paper, filtered) or a zero innovation
+  // (observer): a predicted tick holds the estimate and learns nothing from itself.
+  template <DisturbanceEstimator E>
+  void predict(std::uint32_t joints, const TableStep<N>& before, const float (&acted)[N], float sigma_s,
+               float (&x)[kStates]) const;
+
   // After the tick: x_k, for the estimate at k+1.
   void remember(const float (&x)[kStates]) {
     for (int i = 0; i < kStates; ++i) x_prev_[i] = x[i];

@@ -9,14 +9,25 @@
 //     void pump();                       // lets in-process peers run (no-op on a bus)
 //
 // One tick (docs/protocol.md "One tick"): wait() takes the tick and sends SYNC(c);
-// read() collects Feedback(c) of every drive until the feedback deadline (kTimeout
-// -> the firmware's feedback-missing fault); write() sends VoltageCmd(c) per drive.
+// read() collects Feedback(c) of every drive until the feedback deadline; a drive whose
+// feedback has not come by then is flagged in EncoderSample::missing_joints with its
+// last values (the core predicts it for up to Settings::max_predicted_ticks, then
+// latches feedback-missing); with no earlier sample at all, kTimeout. write() sends
+// VoltageCmd(c) per drive.
 // Every other frame is classified and counted, never acted on: feedback with another
 // counter (stale, delayed) or a second one for the same drive and counter (repeated),
 // unknown ids, wrong lengths, out-of-range values.
+//
+// What CAN lets the board detect of another node acting as master (docs/robustness.md,
+// threat model): a SYNC or a voltage command on the bus (a socket never receives its
+// own frames, so these come from someone else), and a feedback position that moved
+// more since the previous tick than the joint can (a spoofed feedback that arrived
+// before the drive's). Each is counted and reported by board_faults() as
+// kFaultBusConflict, which the loop latches: 0 V, EMCY.
 #pragma once
 
 #include "repetita/can/protocol.hpp"
+#include "repetita/firmware/faults.hpp"
 #include "repetita/hal/can_io.hpp"
 #include "repetita/hal/encoder.hpp"
 #include "repetita/hal/motor.hpp"
@@ -32,6 +43,7 @@ struct BoardCounters {
   std::uint64_t feedback_stale = 0;      // counter is not the current SYNC
   std::uint64_t feedback_repeated = 0;   // second feedback of a drive for the same SYNC
   std::uint64_t feedback_timeouts = 0;   // ticks whose feedback was incomplete at the deadline
+  std::uint64_t feedback_missing = 0;    // drive readings missing at the deadline (predicted)
   std::uint64_t bad_unknown_id = 0;
   std::uint64_t bad_length = 0;
   std::uint64_t bad_value = 0;           // out of range / not finite
@@ -41,6 +53,9 @@ struct BoardCounters {
   std::uint64_t send_failed = 0;
   std::uint64_t encode_failed = 0;
   std::uint64_t injected = 0;
+  std::uint64_t foreign_sync = 0;        // SYNC frames from another node
+  std::uint64_t foreign_commands = 0;    // voltage commands from another node
+  std::uint64_t feedback_jumps = 0;      // feedback that moved faster than max_joint_speed
 };
 
 struct BoardOptions {
@@ -52,6 +67,10 @@ struct BoardOptions {
   // Read the clock after the feedback and after the commands (compute-time figures).
   // Off in lockstep: a clock read is a ~70 us syscall in a User-Mode Linux guest.
   bool measure_times = true;
+  // Feedback plausibility: a joint's position may move at most this fast (rad/s, plant
+  // time) between ticks, plus one encoder count's worth of margin; 0 = not checked.
+  // The paper arm reaches 0.3 rad/s; 20 rad/s is far beyond any arm of this class.
+  double max_joint_speed_radps = 20.0;
 };
 
 template <int N, class Io, class Env>
@@ -86,15 +105,29 @@ class CanBoard {
       const hal::Status st = io_.receive(f, deadline);
       if (st == hal::Status::kTimeout) {
         ++c_.feedback_timeouts;
-        return hal::Status::kTimeout;
+        if (!have_prev_q_) return hal::Status::kTimeout;  // nothing to predict from
+        break;
       }
       if (st != hal::Status::kOk) return st;
       handle(f);
     }
+    check_jumps();
+    s.missing_joints = 0u;
     for (int j = 0; j < N; ++j) {
-      s.q_rad[j] = static_cast<float>(fb_[j].position_rad);
+      if (!got_[j]) {  // the last values; the core predicts this joint
+        s.missing_joints |= 1u << j;
+        ++c_.feedback_missing;
+        ++ticks_since_feedback_[j];
+        continue;
+      }
+      prev_q_[j] = fb_[j].position_rad;
+      ticks_since_feedback_[j] = 1;
+    }
+    for (int j = 0; j < N; ++j) {
+      s.q_rad[j] = static_cast<float>(prev_q_[j]);
       s.qd_radps[j] = static_cast<float>(fb_[j].velocity_rad_s);
     }
+    have_prev_q_ = true;
     s.timestamp_ns = tick_.now_ns;
     sample_ = s;
     if (opt_.measure_times) feedback_done_ns_ = env_.now_ns();
@@ -164,9 +197,21 @@ class CanBoard {
           ++c_.other_frames;
         }
         break;
+      case can::MessageKind::kSync:
+        ++c_.foreign_sync;
+        conflict_ = true;
+        break;
+      case can::MessageKind::kCommand:
+        ++c_.foreign_commands;
+        conflict_ = true;
+        break;
       default: ++c_.other_frames; break;
     }
   }
+
+  // Fault bits the loop latches (fw::run_one_tick): kFaultBusConflict once another
+  // master was seen.
+  std::uint32_t board_faults() const { return conflict_ ? fw::kFaultBusConflict : fw::kFaultNone; }
 
   hal::Status send(const hal::CanFrame& f) {
     const hal::Status s = io_.send(f);
@@ -190,6 +235,23 @@ class CanBoard {
   std::uint64_t write_done_ns() const { return write_done_ns_; }
 
  private:
+  // A spoofed feedback that arrives first is taken (the drive's own is then counted as
+  // repeated); physics bounds how far the joint can have moved since the last tick.
+  void check_jumps() {
+    if (!have_prev_q_ || opt_.max_joint_speed_radps <= 0.0) return;
+    const double dt = static_cast<double>(tick_.measured_period_s);
+    for (int j = 0; j < N; ++j) {
+      if (!got_[j]) continue;
+      // since the last reading of this joint: one tick, or more after lost frames
+      const double bound =
+          opt_.max_joint_speed_radps * dt * ticks_since_feedback_[j] + 2.0 * can::kPositionRadPerCount;
+      if (!(std::abs(fb_[j].position_rad - prev_q_[j]) <= bound)) {
+        ++c_.feedback_jumps;
+        conflict_ = true;
+      }
+    }
+  }
+
   void send_wrong(std::uint8_t node, float v, std::uint8_t counter) {
     const double wrong = static_cast<double>(v) > 0.0 ? static_cast<double>(v) - 5.0 : static_cast<double>(v) + 5.0;
     hal::CanFrame f{};
@@ -212,6 +274,10 @@ class CanBoard {
   bool got_[N] = {};
   can::NmtState drive_state_[N] = {};  // kBootUp (0) until a drive's heartbeat
   can::Emcy last_drive_emcy_{};
+  double prev_q_[N] = {};                  // each joint's last reading
+  double ticks_since_feedback_[N] = {};    // ticks since it (1: the previous tick)
+  bool have_prev_q_ = false;
+  bool conflict_ = false;
   std::uint8_t counter_ = 0;       // last SYNC counter sent (0 = none yet)
   std::uint8_t prev_counter_ = 0;
   std::uint64_t ticks_ = 0;
