@@ -88,10 +88,18 @@ std::vector<Case> cases() {
       {"unknown_interpolation", replace(b, "\"linear\"", "\"cubic\""), "table.interpolation", "one of"},
       {"omega_not_periodic", replace(b, "6.283185307179586]", "6.0]"), "trajectory.omega_radps", "whole number"},
       {"omega_overflow", replace(b, "6.283185307179586]", "1e308]"), "trajectory.omega_radps", "whole number"},
-      {"scale_huge", replace(b, "scale = 0.95", "scale = 1e300"), "trajectory", "|V_d| <= v_max_v"},
+      {"scale_huge", replace(b, "scale = 0.95", "scale = 1e200"), "nominal.scale", "a number in [0.001, 1000]"},
+      {"Q_zero", replace(b, "Q_diag = [1e8, 1e8, 1e8, 1e8, 1e8, 1e8]", "Q_diag = [0, 0, 0, 0, 0, 0]"), "lqr.Q",
+       "a weight that penalises some state"},
+      {"Q_huge", replace(b, "Q_diag = [1e8, 1e8, 1e8, 1e8, 1e8, 1e8]", "Q_diag = [1e300, 1e8, 1e8, 1e8, 1e8, 1e8]"),
+       "lqr.Q", "eigenvalues <= 1e15"},
+      {"R_tiny", replace(b, "R_diag = [10.0, 10.0, 10.0]", "R_diag = [1e-300, 10.0, 10.0]"), "lqr.R",
+       "eigenvalues in [1e-9, 1e12]"},
+      {"Q_over_R", replace(b, "R_diag = [10.0, 10.0, 10.0]", "R_diag = [1e-7, 10.0, 10.0]"), "lqr.Q",
+       "max eig(Q) / min eig(R) <= 1e14"},
       {"v_max_exceeded", replace(b, "v_max_v = 40.0", "v_max_v = 3.0"), "trajectory", "|V_d| <= v_max_v"},
       {"robot_missing", replace(b, "paper-arm.toml", "no-such-arm.toml"), "nominal.robot", "an existing robot file"},
-      {"scale_negative", replace(b, "scale = 0.95", "scale = -0.95"), "nominal.scale", "> 0"},
+      {"scale_negative", replace(b, "scale = 0.95", "scale = -0.95"), "nominal.scale", "a number in"},
       {"syntax", replace(b, "stride = 4", "stride = = 4"), "", ""},
       {"estimator_unknown_tde", b + "[estimator]\ntde = \"kalman\"\ncurrent_lag = \"none\"\nactuation_delay_steps = 0\n",
        "estimator.tde", "one of"},
@@ -200,8 +208,8 @@ TEST_CASE("The CLI writes source, header, report, CSV and depfile; two runs give
   const std::string a = slurp(dir / "a.cpp");
   CHECK(a.size() > 1000u);
   CHECK(a == slurp(dir / "b.cpp"));
-  CHECK(a.find("extern const repetita::fw::GainTable small = ") != std::string::npos);
-  CHECK(slurp(dir / "a.hpp").find("extern const repetita::fw::GainTable small;") != std::string::npos);
+  CHECK(a.find("extern const repetita::fw::GainTable<3> small = ") != std::string::npos);
+  CHECK(slurp(dir / "a.hpp").find("extern const repetita::fw::GainTable<3> small;") != std::string::npos);
   const std::string json = slurp(dir / "a.json");
   for (const char* key : {"\"n_steps\"", "\"stride\"", "\"sigma_s\"", "\"bytes\"", "\"generation_s\"", "\"riccati\"",
                           "\"periodicity_residual\"", "\"max_step_spectral_radius\"", "\"monodromy_spectral_radius\"",

@@ -1,10 +1,13 @@
 // Scenario loader: every shipped scenario loads; bad input names file and key.
 #include "repetita/model/toml_fields.hpp"
 #include "repetita/scenario/scenario.hpp"
+#include "repetita/trace/trace.hpp"
 
 #include <catch2/catch.hpp>
 
 #include <filesystem>
+#include <limits>
+#include <vector>
 #include <fstream>
 #include <string>
 
@@ -96,6 +99,9 @@ TEST_CASE("scenario: bad input names the file and the key", "[scenario]") {
       {"on_trajectory = true", "on_trajectory = false", "initial.q_rad"},
       {"name = \"sim2\"", "name = \"sim2\"\ncolour = \"red\"", "colour"},
       {"controller = \"" + kGains + "paper-95.toml\"", "controller = \"nope.toml\"", "controller"},
+      // numbers that make the case meaningless (a 1e308 V disturbance gave a NaN plant)
+      {"amplitude_v = 4.0", "amplitude_v = 1e308", "disturbance.amplitude_v"},
+      {"true_scale = 1.0", "true_scale = 1e200", "true_scale"},
   };
   for (const auto& c : cases) {
     const std::string msg = error_of(replace(good, c.from, c.to));
@@ -103,4 +109,25 @@ TEST_CASE("scenario: bad input names the file and the key", "[scenario]") {
     CHECK(msg.find("bad-scenario.toml") != std::string::npos);
     CHECK(msg.find(c.key) != std::string::npos);
   }
+}
+
+TEST_CASE("summary: a non-finite plant state is reported, not dropped by the maxima", "[scenario][summary]") {
+  using repetita::trace::TraceRow;
+  std::vector<TraceRow> rows(4);
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    TraceRow& r = rows[i];
+    r.t_s = 0.001 * static_cast<double>(i);
+    r.q_d_rad = r.q_rad = r.ed_radps = r.V_v = r.xi_v = r.u1_v = r.u2_v = repetita::trace::Vec3::Zero();
+    r.e_rad = repetita::trace::Vec3::Constant(1e-3 * static_cast<double>(i + 1));
+  }
+  repetita::trace::Summary s;
+  repetita::trace::summarize(rows, s);
+  CHECK(s.plant_non_finite_t_s == -1.0);
+  CHECK(s.max_abs_error_rad[0] == 4e-3);
+  rows[2].q_rad[1] = std::numeric_limits<double>::quiet_NaN();
+  rows[2].e_rad[1] = std::numeric_limits<double>::quiet_NaN();
+  repetita::trace::summarize(rows, s);
+  CHECK(s.plant_non_finite_t_s == 0.002);
+  CHECK(s.max_abs_error_rad[0] == 2e-3);  // the rows before it only
+  CHECK(s.max_abs_error_rad.allFinite());
 }

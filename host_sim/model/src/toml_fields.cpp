@@ -107,6 +107,17 @@ double Fields::non_negative(std::string_view key) const {
   return v;
 }
 
+double Fields::in_range(std::string_view key, double lo, double hi) const {
+  const double v = number(key);
+  auto bound = [](double b) {  // bounds are round numbers: no 17-digit noise
+    std::ostringstream os;
+    os << b;
+    return os.str();
+  };
+  if (!(v >= lo && v <= hi)) fail(key, "a number in [" + bound(lo) + ", " + bound(hi) + "]", number_text(v));
+  return v;
+}
+
 long long Fields::integer(std::string_view key) const {
   const toml::node& n = node(key);
   if (auto i = n.value_exact<int64_t>()) return static_cast<long long>(*i);

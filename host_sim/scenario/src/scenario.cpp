@@ -37,7 +37,8 @@ Scenario load_scenario(const std::string& path) {
   require_file(f, "controller", s.controller_config);
   s.true_robot = resolve(path, f.string("true_robot"));
   require_file(f, "true_robot", s.true_robot);
-  s.true_scale = f.positive("true_scale");
+  // Beyond these the case is no model of a robot (a 1e308 V disturbance gave a NaN plant).
+  s.true_scale = f.in_range("true_scale", 1e-3, 1e3);
   s.duration_s = f.positive("duration_s");
   s.tdc = f.boolean("tdc");
 
@@ -73,7 +74,7 @@ Scenario load_scenario(const std::string& path) {
   const long long seed = dist.integer("seed");
   if (seed < 0) dist.fail("seed", "an integer >= 0", std::to_string(seed));
   s.disturbance_seed = static_cast<std::uint64_t>(seed);
-  s.disturbance_amplitude_v = dist.non_negative("amplitude_v");
+  s.disturbance_amplitude_v = dist.in_range("amplitude_v", 0.0, 1e3);
   s.disturbance_hold_s = dist.positive("hold_s");
 
   const config::Fields meas = f.table("measurement");

@@ -10,11 +10,19 @@
 
 namespace repetita::trace {
 
+bool plant_finite(const TraceRow& r) { return r.q_rad.allFinite() && r.e_rad.allFinite() && r.ed_radps.allFinite(); }
+
 void summarize(const std::vector<TraceRow>& trace, Summary& s) {
   s.max_abs_error_rad.setZero();
   s.max_abs_error_after_5s_rad.setZero();
   s.max_abs_voltage_v.setZero();
+  s.plant_non_finite_t_s = -1.0;
   for (const TraceRow& r : trace) {
+    // cwiseMax would drop a NaN and report the rows before it as the whole run.
+    if (!plant_finite(r)) {
+      s.plant_non_finite_t_s = r.t_s;
+      break;
+    }
     s.max_abs_error_rad = s.max_abs_error_rad.cwiseMax(r.e_rad.cwiseAbs());
     if (r.t_s >= 5.0 - 1e-9) s.max_abs_error_after_5s_rad = s.max_abs_error_after_5s_rad.cwiseMax(r.e_rad.cwiseAbs());
     s.max_abs_voltage_v = s.max_abs_voltage_v.cwiseMax(r.V_v.cwiseAbs());
@@ -57,6 +65,7 @@ nlohmann::json summary_json(const Summary& s) {
   j["rms_dV_v"] = s.rms_dV_v;
   j["faults"] = s.faults;
   j["first_fault_t_s"] = s.first_fault_t_s;
+  j["plant_non_finite_t_s"] = s.plant_non_finite_t_s;
   return j;
 }
 

@@ -115,7 +115,8 @@ ControllerConfig load_controller_config(const std::string& path) {
                    "\"" + robot_rel + "\" (" + cfg.robot_file + " does not exist)");
     }
   }
-  cfg.nominal_scale = nominal.positive("scale");
+  // A scale this far from 1 is no model of the robot (1e200 overflowed V_d to NaN).
+  cfg.nominal_scale = nominal.in_range("scale", 1e-3, 1e3);
 
   cfg.trajectory = trajectory::read(top);
 
@@ -193,10 +194,25 @@ void validate(const ControllerConfig& cfg) {
     const double hi = std::max(1.0, es.eigenvalues().cwiseAbs().maxCoeff());
     if (lo < -1e-12 * hi) fail(cfg, weight_key("Q"), "a positive semi-definite matrix", "min eigenvalue " + num(lo));
   }
+  // A design worth running: Q penalises some state (Q = 0 is no feedback at all), and
+  // the weights stay where the Riccati recursion and the float32 gains are meaningful
+  // (the paper: Q = 1e8 I, R = 10 I, a ratio of 1e7).
+  double q_max = 0.0;
+  {
+    Eigen::SelfAdjointEigenSolver<Mat6> es(cfg.Q);
+    q_max = es.eigenvalues().maxCoeff();
+    if (!(q_max > 0.0)) fail(cfg, weight_key("Q"), "a weight that penalises some state", "Q = 0");
+    if (!(q_max <= 1e15)) fail(cfg, weight_key("Q"), "eigenvalues <= 1e15", "max eigenvalue " + num(q_max));
+  }
   {
     Eigen::SelfAdjointEigenSolver<Mat3> es(cfg.R);
     const double lo = es.eigenvalues().minCoeff();
     if (!(lo > 0.0)) fail(cfg, weight_key("R"), "a positive definite matrix", "min eigenvalue " + num(lo));
+    if (!(lo >= 1e-9) || !(es.eigenvalues().maxCoeff() <= 1e12))
+      fail(cfg, weight_key("R"), "eigenvalues in [1e-9, 1e12]",
+           "[" + num(lo) + ", " + num(es.eigenvalues().maxCoeff()) + "]");
+    if (!(q_max / lo <= 1e14))
+      fail(cfg, weight_key("Q"), "max eig(Q) / min eig(R) <= 1e14 (the paper: 1e7)", num(q_max / lo));
   }
   if (!(cfg.periodicity_tol > 0.0)) fail(cfg, "lqr.periodicity_tol", "a number > 0", num(cfg.periodicity_tol));
   if (cfg.max_periods < 2) fail(cfg, "lqr.max_periods", "an integer >= 2", std::to_string(cfg.max_periods));
@@ -205,7 +221,8 @@ void validate(const ControllerConfig& cfg) {
   if (cfg.stride < 1 || n_steps % cfg.stride != 0) {
     fail(cfg, "table.stride", "a divisor of n_steps = " + std::to_string(n_steps), std::to_string(cfg.stride));
   }
-  if (!(cfg.nominal_scale > 0.0)) fail(cfg, "nominal.scale", "a number > 0", num(cfg.nominal_scale));
+  if (!(cfg.nominal_scale >= 1e-3 && cfg.nominal_scale <= 1e3))
+    fail(cfg, "nominal.scale", "a number in [0.001, 1000]", num(cfg.nominal_scale));
 
   // Discrete poles must stay inside the unit circle and be representable: below Nyquist.
   const EstimatorConfig& e = cfg.estimator;

@@ -86,6 +86,11 @@ int main(int argc, char** argv) {
                 s.scenario.c_str(), s.max_abs_error_rad[0], s.max_abs_error_rad[1], s.max_abs_error_rad[2],
                 s.final_error_norm_rad, s.max_abs_voltage_v[0], s.max_abs_voltage_v[1], s.max_abs_voltage_v[2],
                 s.faults);
+    if (s.plant_non_finite_t_s >= 0.0) {
+      std::fprintf(stderr, "repetita-sil: %s: the plant state became non-finite at t = %g s; the run ended there "
+                   "(summary.json: plant_non_finite_t_s)\n", s.scenario.c_str(), s.plant_non_finite_t_s);
+      return repetita::trace::kExitPlantNonFinite;
+    }
     if (!no_plots && plot(out_dir) != 0) {
       std::fprintf(stderr, "repetita-sil: tools/plot %s failed\n", out_dir.c_str());
       return 1;

@@ -131,6 +131,7 @@ trace::Run run(const scenario::Scenario& sc, const gaingen::GeneratedTable& tabl
     row.meas_qd_radps = to_vec3(board.last_sample().qd_radps);
     out.trace.push_back(row);
     if (r.command.faults != 0 && out.summary.first_fault_t_s < 0) out.summary.first_fault_t_s = t_s;
+    if (!trace::plant_finite(row)) break;  // the run ends: nothing after it is a result
     if (k < ticks) plant.step(board.voltage(), xi, sigma_s);
   }
 
@@ -141,9 +142,9 @@ trace::Run run(const scenario::Scenario& sc, const gaingen::GeneratedTable& tabl
   s.stride = static_cast<int>(table.header.stride);
   s.tdc = sc.tdc;
   s.sigma_s = sigma_s;
-  s.duration_s = static_cast<double>(ticks) * sigma_s;
+  s.duration_s = out.trace.back().t_s;
   s.faults = ctl.faults();
-  s.ticks = ticks + 1;
+  s.ticks = static_cast<long long>(out.trace.size());
   s.v_max_v = static_cast<double>(table.header.v_max_v);
   trace::summarize(out.trace, s);
   return out;

@@ -34,6 +34,9 @@ struct EncoderSample {
   std::uint64_t timestamp_ns; // when it was sampled (monotonic clock); must advance
   float i_a[N];               // armature current, when the drive measures it
   bool has_current;           // i_a is valid (false: the drive reports no current)
+  // Bit j: joint j's reading did not arrive this period (a lost frame); its values are
+  // the last ones and the controller core predicts it (fw::Settings::max_predicted_ticks).
+  std::uint32_t missing_joints;
 };
 
 // Motor armature voltages to apply, one per joint.

@@ -44,6 +44,7 @@ class Fields {
   double number(std::string_view key) const;                   // integer or float
   double positive(std::string_view key) const;                 // > 0
   double non_negative(std::string_view key) const;             // >= 0
+  double in_range(std::string_view key, double lo, double hi) const;  // lo <= v <= hi
   long long integer(std::string_view key) const;
   bool boolean(std::string_view key) const;
   std::string string(std::string_view key) const;

@@ -44,6 +44,10 @@ struct Summary {
   double settle_1e3_s = 0.0;
   // Voltage chatter: rms over ticks and joints of V_k - V_{k-1}.
   double rms_dV_v = 0.0;
+  // First row whose true plant state (q, e, ed) is not finite; -1: finite throughout.
+  // The maxima above cover the rows before it only, so a run that diverged never
+  // reads as a good one: the runners end there and exit with their own status.
+  double plant_non_finite_t_s = -1.0;
   unsigned faults = 0;            // latched fault word at the end (0 = none)
   double first_fault_t_s = -1.0;  // -1: never
   long long ticks = 0;
@@ -67,5 +71,11 @@ void write_measurements_csv(const std::vector<TraceRow>& trace, const std::strin
 
 // Summary statistics over a trace (the rule every runner uses).
 void summarize(const std::vector<TraceRow>& trace, Summary& s);
+
+// The row's true plant state (q, e, ed) is finite.
+bool plant_finite(const TraceRow& r);
+
+// Exit status of a runner whose plant state became non-finite (repetita-sil, -sim).
+inline constexpr int kExitPlantNonFinite = 5;
 
 }  // namespace repetita::trace
