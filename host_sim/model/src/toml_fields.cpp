@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <sstream>
 
 namespace repetita::config {
@@ -30,6 +31,21 @@ std::string one_line(std::string_view text) {
 }
 
 toml::table parse_file(const std::string& path) {
+  // Checked before opening: a FIFO blocks open() until a writer comes (the loader hung),
+  // and a directory would only fail later with a vague message. stat() follows links.
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (!fs::exists(st)) throw ConfigError(path + ": cannot open: no such file");
+  if (fs::is_directory(st)) throw ConfigError(path + ": is a directory (expected a TOML file)");
+  if (!fs::is_regular_file(st)) throw ConfigError(path + ": is not a regular file (expected a TOML file)");
+  // Refused before parsing: toml++ took 40 s and 1.48 GB on a 100 MB array.
+  const std::uintmax_t size = fs::file_size(path, ec);
+  if (ec) throw ConfigError(path + ": cannot read its size: " + ec.message());
+  if (size > kMaxConfigBytes) {
+    throw ConfigError(path + ": " + std::to_string(size) + " bytes: expected a configuration of at most " +
+                      std::to_string(kMaxConfigBytes) + " bytes (1 MiB)");
+  }
   try {
     return toml::parse_file(path);
   } catch (const toml::parse_error& e) {

@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <toml++/toml.h>
 
+#include <cstdint>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -26,7 +27,11 @@ class ConfigError : public std::runtime_error {
   explicit ConfigError(std::string_view what) : std::runtime_error(one_line(what)) {}
 };
 
-// Parses a TOML file; a missing file or syntax error becomes a ConfigError.
+// Largest configuration file accepted (bytes). The shipped ones are below 10 KB.
+inline constexpr std::uintmax_t kMaxConfigBytes = 1024u * 1024u;
+
+// Parses a TOML file; a missing file, a path that is not a regular file (a directory,
+// a FIFO), a file above kMaxConfigBytes or a syntax error becomes a ConfigError.
 toml::table parse_file(const std::string& path);
 
 // A view of one table inside a file, carrying the file name and the dotted key path
