@@ -7,7 +7,8 @@
 #
 # <lib> is the directory under repetita/ in the include: firmware (also
 # firmware/testing), hal, can, ctrl, mcu, model, sim (the plant), scenario, trace,
-# trajectory, robot_sim, gaingen, sil, pil, model_cli, tables (generated gain tables).
+# trajectory, robot_sim, gaingen, sil, pil, model_cli, tables (generated gain tables),
+# cli (the tools' shared command-line helpers).
 # Keep README.md ("Dependencies point one way") in step with this table.
 cmake_minimum_required(VERSION 3.25)
 if(NOT SOURCE_DIR)
@@ -23,7 +24,7 @@ set(LAYERS
   # target mains: the MCU image; repetita-ctrl (Linux process): core, HAL, CAN codec and
   # SocketCAN, compiled-in tables, trace files; no plant, model, scenario, SIL or generator
   "firmware/mcu|mcu firmware hal tables"
-  "firmware/linux|ctrl firmware hal can tables trace"
+  "firmware/linux|ctrl firmware hal can tables trace cli"
   # HAL interfaces; the CAN codec and transport implement them
   "hal/can|can hal"
   "hal/include|hal"
@@ -33,12 +34,14 @@ set(LAYERS
   "host_sim/trajectory|trajectory model"
   "host_sim/plant|sim model"
   "host_sim/scenario|scenario sim model"
-  "host_sim/robot_sim|robot_sim scenario sim model trajectory trace can hal"
-  # tools: what is below them
-  "tools/gaingen|gaingen trajectory model firmware hal"
-  "tools/model_cli|model_cli model"
-  "tools/pil|pil firmware hal tables"
-  "tools/sil|sil gaingen robot_sim ctrl scenario sim model trajectory trace firmware hal can tables"
+  "host_sim/robot_sim|robot_sim scenario sim model trajectory trace can hal cli"
+  # tools: what is below them; cli (tools/cli: validators, exit status, atomic outputs)
+  # depends on nothing of the project, so every main may use it
+  "tools/cli|cli"
+  "tools/gaingen|gaingen trajectory model firmware hal cli"
+  "tools/model_cli|model_cli model cli"
+  "tools/pil|pil firmware hal tables cli"
+  "tools/sil|sil gaingen robot_sim ctrl scenario sim model trajectory trace firmware hal can tables cli"
   "tools|*"
   "tests|*"
 )

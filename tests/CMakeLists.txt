@@ -10,6 +10,7 @@ add_subdirectory(sil)
 add_subdirectory(fuzz)    # corpus replay always; libFuzzer targets with REPETITA_FUZZ=ON
 add_subdirectory(hil)
 add_subdirectory(config)  # every key of every shipped TOML: removed / wrong -> exit 2
+add_subdirectory(cli)     # the tools as processes: numbers, exit statuses, outputs, config paths
 
 # Layers: every #include "repetita/<lib>/..." against the allowed-dependency table of
 # cmake/CheckLayers.cmake (README.md, "Dependencies point one way").

@@ -8,6 +8,6 @@ repetita_warnings(repetita_robot_sim)
 
 if(CMAKE_SYSTEM_NAME STREQUAL "Linux")
   add_executable(repetita-sim src/main.cpp)
-  target_link_libraries(repetita-sim PRIVATE repetita_robot_sim repetita_socketcan CLI11::CLI11 nlohmann_json::nlohmann_json)
+  target_link_libraries(repetita-sim PRIVATE repetita_robot_sim repetita_socketcan repetita_cli nlohmann_json::nlohmann_json)
   repetita_warnings(repetita-sim)
 endif()

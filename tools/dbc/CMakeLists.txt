@@ -5,5 +5,5 @@ target_link_libraries(repetita_dbc_text PUBLIC repetita_can_codec)
 repetita_warnings(repetita_dbc_text)
 
 add_executable(repetita-dbcgen dbcgen.cpp)
-target_link_libraries(repetita-dbcgen PRIVATE repetita_dbc_text CLI11::CLI11)
+target_link_libraries(repetita-dbcgen PRIVATE repetita_dbc_text repetita_cli)
 repetita_warnings(repetita-dbcgen)

@@ -1,6 +1,8 @@
 // repetita-dbcgen: writes docs/repetita.dbc from the protocol's signal table, or checks
 // that a committed DBC is exactly what the table gives (exit 1 with the first
 // differing line when not).
+#include "repetita/cli/cli.hpp"
+
 #include <CLI/CLI.hpp>
 
 #include <fstream>
@@ -19,11 +21,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--out", out_path, "write the DBC to this file (default: stdout)");
   app.add_option("--check", check_path, "compare this DBC with the generated one");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
-  }
+  app.footer(repetita::cli::exit_status_footer(
+      {{0, "written / the DBC matches"}, {1, "--check: the DBC differs"}, {2, "usage error or an output that cannot be written, one line on stderr"}}));
+  if (const auto rc = repetita::cli::parse(app, argc, argv, "repetita-dbcgen")) return *rc;
   const std::string text = repetita::can::dbc::render_dbc(joints);
   if (!check_path.empty()) {
     std::ifstream in(check_path, std::ios::binary);
@@ -54,10 +54,18 @@ int main(int argc, char** argv) {
     std::cout << text;
     return 0;
   }
-  std::ofstream out(out_path, std::ios::binary);
-  out << text;
-  if (!out) {
-    std::cerr << out_path << ": cannot write\n";
+  try {
+    repetita::cli::Outputs outputs("repetita-dbcgen");
+    std::ofstream out(outputs.add("--out", out_path), std::ios::binary);
+    out << text;
+    out.close();
+    if (!out) {
+      std::cerr << out_path << ": cannot write\n";
+      return 2;
+    }
+    outputs.commit();
+  } catch (const repetita::cli::UsageError& e) {
+    std::cerr << e.what() << "\n";
     return 2;
   }
   return 0;

@@ -2,6 +2,6 @@
 # (tools/faults/run and the hil.gateway test drive it). Linux only: raw SocketCAN.
 if(CMAKE_SYSTEM_NAME STREQUAL "Linux")
   add_executable(repetita-fault-gateway gateway.cpp)
-  target_link_libraries(repetita-fault-gateway PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json)
+  target_link_libraries(repetita-fault-gateway PRIVATE repetita_cli nlohmann_json::nlohmann_json)
   repetita_warnings(repetita-fault-gateway)
 endif()

@@ -20,6 +20,8 @@
 // itself caused faults. This one is a single-threaded poll() loop on raw sockets: one
 // recv and one send per forwarded frame. Raw sockets rather than repetita::can::SocketCan
 // because the gateway must see and send error frames and poll two sockets at once.
+#include "repetita/cli/cli.hpp"
+
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
@@ -110,14 +112,17 @@ int main(int argc, char** argv) {
   app.add_option("--fault", fault, "none | loss | delay | duplicate | babble | error")
       ->check(CLI::IsMember({"none", "loss", "delay", "duplicate", "babble", "error"}))->capture_default_str();
   app.add_option("--param", param, "loss: probability; delay: seconds; duplicate: every N-th; babble/error: frames/s")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
+      ->check(repetita::cli::finite_non_negative(1e6))->capture_default_str();
   app.add_option("--seed", seed, "loss: random seed")->capture_default_str();
   unsigned flood_after_id = 0;
   app.add_option("--flood-after-id", flood_after_id,
                  "babble/error: start the flood when a frame with this id came from the plant's bus "
                  "(e.g. 0x701, drive 1's boot-up heartbeat); default at once")->check(CLI::Range(0u, 0x7FFu));
   app.add_option("--stats", stats_path, "statistics JSON written on exit")->required();
-  CLI11_PARSE(app, argc, argv);
+  app.footer(repetita::cli::exit_status_footer({{0, "stopped by SIGTERM/SIGINT, statistics written"},
+                                                {1, "a bus or I/O error"},
+                                                {2, "usage error or bad argument, one line on stderr"}}));
+  if (const auto rc = repetita::cli::parse(app, argc, argv, "repetita-fault-gateway")) return *rc;
   if (fault == "loss" && param > 1.0) {
     std::fprintf(stderr, "repetita-fault-gateway: --param: expected a probability in [0, 1] for loss, got %g\n", param);
     return 2;
@@ -127,6 +132,15 @@ int main(int argc, char** argv) {
     return 2;
   }
 
+  // The statistics file through a temporary renamed at the end (checked before the run).
+  repetita::cli::Outputs outputs("repetita-fault-gateway");
+  std::string stats_tmp;
+  try {
+    stats_tmp = outputs.add("--stats", stats_path);
+  } catch (const repetita::cli::UsageError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return 2;
+  }
   std::string err;
   const int ctrl = open_raw(ctrl_if, err);
   const int plant = ctrl < 0 ? -1 : open_raw(plant_if, err);
@@ -244,8 +258,14 @@ int main(int argc, char** argv) {
     j["to_ctrl"][key] = flood_sent;
     j["to_ctrl"][key + "_send_failed"] = flood_failed;
   }
-  std::ofstream out(stats_path);
+  std::ofstream out(stats_tmp);
   out << j.dump(2) << "\n";
+  out.close();
+  try {
+    if (out) outputs.commit();
+  } catch (const repetita::cli::UsageError&) {
+    out.setstate(std::ios::failbit);
+  }
   if (!out) {
     std::fprintf(stderr, "repetita-fault-gateway: --stats %s: cannot write\n", stats_path.c_str());
     return 1;

@@ -22,7 +22,7 @@ if(REPETITA_GAINGEN_OPTIMIZE)
 endif()
 
 add_executable(repetita-gaingen src/main.cpp)
-target_link_libraries(repetita-gaingen PRIVATE repetita_gaingen CLI11::CLI11)
+target_link_libraries(repetita-gaingen PRIVATE repetita_gaingen repetita_cli)
 repetita_warnings(repetita-gaingen)
 
 add_executable(repetita-bench-gaingen bench/bench_gaingen.cpp)

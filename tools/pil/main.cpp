@@ -19,6 +19,8 @@
 //
 // The table is the build's paper_95 (gains/paper-95.toml), the same the image links.
 // Bad input: one line naming the file (and line) and what was expected, exit 2.
+#include "repetita/cli/cli.hpp"
+
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
@@ -415,7 +417,9 @@ int cost(const std::string& path, double max_insns, const std::string& json_path
                         {"counts_per_instruction", counts_per_insn},
                         {"icount_shift", o.meta.at("icount_shift")},
                         {"note", "QEMU -icount counts instructions, not cycles"}};
-    std::ofstream(json_path) << j.dump(2) << "\n";
+    std::ofstream f(json_path);
+    f << j.dump(2) << "\n";
+    if (!f) throw InputError(json_path + ": write failed");
   }
   if (mx > max_insns) {
     std::printf("pil cost: max %.0f instructions exceeds the budget of %.0f\n", mx, max_insns);
@@ -433,12 +437,12 @@ int main(int argc, char** argv) {
   SynthOptions so;
   auto* synth = app.add_subcommand("synth", "closed-loop synthetic measurement recording (CSV)");
   synth->add_option("--out", so.out, "CSV to write")->required();
-  synth->add_option("--duration-s", so.duration_s, "length of the recording")->check(CLI::PositiveNumber);
+  synth->add_option("--duration-s", so.duration_s, "length of the recording")->check(repetita::cli::duration());
   synth->add_option("--seed", so.seed, "disturbance and noise seed");
-  synth->add_option("--disturbance-v", so.disturbance_v, "disturbance amplitude per motor")->check(CLI::NonNegativeNumber);
-  synth->add_option("--hold-s", so.hold_s, "disturbance hold time")->check(CLI::PositiveNumber);
-  synth->add_option("--noise-q-rad", so.noise_q_rad, "position noise (std dev)")->check(CLI::NonNegativeNumber);
-  synth->add_option("--noise-qd-radps", so.noise_qd_radps, "velocity noise (std dev)")->check(CLI::NonNegativeNumber);
+  synth->add_option("--disturbance-v", so.disturbance_v, "disturbance amplitude per motor")->check(repetita::cli::finite_non_negative(1e3));
+  synth->add_option("--hold-s", so.hold_s, "disturbance hold time")->check(repetita::cli::duration());
+  synth->add_option("--noise-q-rad", so.noise_q_rad, "position noise (std dev)")->check(repetita::cli::finite_non_negative(10.0));
+  synth->add_option("--noise-qd-radps", so.noise_qd_radps, "velocity noise (std dev)")->check(repetita::cli::finite_non_negative(100.0));
 
   std::string csv, bin_out;
   bool no_tdc = false, no_deadline = false;
@@ -448,14 +452,16 @@ int main(int argc, char** argv) {
   pk->add_option("--out", bin_out, "binary input to write")->required();
   pk->add_flag("--no-tdc", no_tdc, "replay with the time-delay term off (Simulation 3)");
   pk->add_flag("--no-deadline", no_deadline, "do not check the measured period");
-  pk->add_option("--deadline-tolerance-s", tolerance_s, "allowed lateness of a tick");
+  pk->add_option("--deadline-tolerance-s", tolerance_s, "allowed lateness of a tick")
+      ->check(repetita::cli::finite_non_negative(repetita::cli::kMaxWaitS));
 
   std::string bin_in, replay_out;
   long perturb_tick = -1;
   auto* rp = app.add_subcommand("replay", "run the host firmware build over a binary input");
   rp->add_option("--in", bin_in, "binary input")->required();
   rp->add_option("--out", replay_out, "commands to write")->required();
-  rp->add_option("--perturb-tick", perturb_tick, "change joint 0's position by one ulp at this tick (test aid)");
+  rp->add_option("--perturb-tick", perturb_tick, "change joint 0's position by one ulp at this tick (test aid)")
+      ->check(CLI::Range(-1L, 1'000'000'000L));
 
   std::string cmp_a, cmp_b;
   auto* cmp = app.add_subcommand("compare", "bit-for-bit comparison of two command files");
@@ -466,30 +472,53 @@ int main(int argc, char** argv) {
   double max_insns = 5000.0;
   auto* cst = app.add_subcommand("cost", "instructions per tick() from a target output");
   cst->add_option("target", cost_in)->required();
-  cst->add_option("--max-insns", max_insns, "fail if any tick() exceeds this");
+  cst->add_option("--max-insns", max_insns, "fail if any tick() exceeds this")->check(repetita::cli::finite_positive(1e9));
   cst->add_option("--json", cost_json, "also write the figures here");
 
-  CLI11_PARSE(app, argc, argv);
+  app.footer(repetita::cli::exit_status_footer(
+      {{0, "done (compare: identical; cost: within --max-insns)"},
+       {1, "compare: the files differ; cost: over --max-insns"},
+       {2, "usage error or bad input, one line on stderr"}}));
+  if (const auto rc = repetita::cli::parse(app, argc, argv, "repetita-pil")) return *rc;
   try {
+    // Outputs through temporaries renamed at the end, never onto an input.
+    repetita::cli::Outputs outputs("repetita-pil");
     if (*synth) {
+      const std::string tmp = outputs.add("--out", so.out);
       const auto samples = synthesize(so);
-      write_csv(so.out, samples);
+      write_csv(tmp, samples);
+      outputs.commit();
       std::printf("pil synth: %zu samples, %.3f s, written to %s\n", samples.size(),
                   samples.back().t_s + static_cast<double>(table().header->sigma_s), so.out.c_str());
       return 0;
     }
     if (*pk) {
+      outputs.input("--csv", csv);
+      const std::string tmp = outputs.add("--out", bin_out);
       const Input in = pack(read_csv(csv), !no_tdc, !no_deadline, tolerance_s);
-      write_input(bin_out, in);
+      write_input(tmp, in);
+      outputs.commit();
       std::printf("pil pack: %u records -> %s\n", in.header.n_records, bin_out.c_str());
       return 0;
     }
     if (*rp) {
-      replay(read_input(bin_in), replay_out, perturb_tick);
+      outputs.input("--in", bin_in);
+      const std::string tmp = outputs.add("--out", replay_out);
+      replay(read_input(bin_in), tmp, perturb_tick);
+      outputs.commit();
       return 0;
     }
     if (*cmp) return compare(cmp_a, cmp_b);
-    if (*cst) return cost(cost_in, max_insns, cost_json);
+    if (*cst) {
+      outputs.input("target", cost_in);
+      const std::string tmp = cost_json.empty() ? std::string() : outputs.add("--json", cost_json);
+      const int rc = cost(cost_in, max_insns, tmp);
+      outputs.commit();  // the figures are the result, also over the budget
+      return rc;
+    }
+  } catch (const repetita::cli::UsageError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return 2;
   } catch (const InputError& e) {
     std::fprintf(stderr, "repetita-pil: %s\n", e.what());
     return 2;

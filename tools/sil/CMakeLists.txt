@@ -6,7 +6,7 @@ target_link_libraries(repetita_sil
 repetita_warnings(repetita_sil)
 
 add_executable(repetita-sil src/main.cpp)
-target_link_libraries(repetita-sil PRIVATE repetita_sil CLI11::CLI11)
+target_link_libraries(repetita-sil PRIVATE repetita_sil repetita_cli)
 target_compile_definitions(repetita-sil PRIVATE REPETITA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 repetita_warnings(repetita-sil)
 

@@ -15,8 +15,10 @@
 // DIR/ctrl_stats.json. The case result is the plant's truth written by repetita-sim.
 // Exit status: 0 done without a fault, 3 a fault latched (the controller sends 0 V,
 // runs --fault-ticks more ticks, then stops the drives), 4 drives never became
-// operational, 2 bad arguments, 1 other errors.
+// operational, 2 bad arguments, 1 other errors (also in --help). The outputs go
+// through temporaries renamed at the end (repetita/cli/cli.hpp).
 #include "repetita/can/socketcan.hpp"
+#include "repetita/cli/cli.hpp"
 #include "repetita/ctrl/can_board.hpp"
 #include "repetita/firmware/loop.hpp"
 #include "repetita/trace/trace.hpp"
@@ -169,19 +171,31 @@ int main(int argc, char** argv) {
   app.add_option("--iface", iface, "CAN interface")->capture_default_str();
   app.add_option("--table", table_name, "compiled-in gain table: paper-95 | paper-70 | real-95 | real-95-delay | real-70 | real-70-delay")->required();
   app.add_option("--mode", mode, "lockstep | realtime")->check(CLI::IsMember({"lockstep", "realtime"}))->capture_default_str();
-  app.add_option("--duration", duration_s, "seconds of control (default: one period of the table)");
+  app.add_option("--duration", duration_s, "seconds of control (default: one period of the table)")
+      ->check(repetita::cli::duration());
   app.add_flag("--no-tdc", no_tdc, "time-delay term off (Simulation 3)");
   app.add_option("--deadline-tolerance-s", settings.deadline_tolerance_s,
-                 "real time: fault when the measured period exceeds sigma + this")->capture_default_str();
+                 "real time: fault when the measured period exceeds sigma + this")
+      ->check(repetita::cli::finite_non_negative(repetita::cli::kMaxWaitS))->capture_default_str();
   app.add_option("--feedback-timeout-s", feedback_timeout_s,
-                 "feedback deadline after SYNC (default: lockstep 1 s, real time 0.5 sigma)");
+                 "feedback deadline after SYNC (default: lockstep 1 s, real time 0.5 sigma)")
+      ->check(repetita::cli::finite_positive(repetita::cli::kMaxWaitS));
   app.add_option("--time-scale", time_scale, "real time: wall seconds per plant second (scaled real time on slow "
-                 "emulators; times given here are plant time)")->check(CLI::PositiveNumber)->capture_default_str();
-  app.add_option("--fault-ticks", fault_ticks, "ticks (at 0 V) run after a fault latches before stopping")->capture_default_str();
-  app.add_option("--wait-drives-s", wait_drives_s, "time to wait for the drives to become operational")->capture_default_str();
-  app.add_option("--inject-every", inject_every, "test: every N ticks also send a stale and a repeated command with a wrong voltage to drive 1")->capture_default_str();
+                 "emulators; times given here are plant time)")->check(repetita::cli::finite_range(1e-3, 1e3))->capture_default_str();
+  app.add_option("--fault-ticks", fault_ticks, "ticks (at 0 V) run after a fault latches before stopping")
+      ->check(CLI::Range(0, 1'000'000))->capture_default_str();
+  app.add_option("--wait-drives-s", wait_drives_s, "time to wait for the drives to become operational")
+      ->check(repetita::cli::finite_positive(repetita::cli::kMaxWaitS))->capture_default_str();
+  app.add_option("--inject-every", inject_every, "test: every N ticks also send a stale and a repeated command with a wrong voltage to drive 1")
+      ->check(CLI::Range(0, 1'000'000))->capture_default_str();
   app.add_option("--out", out_dir, "output directory")->required();
-  CLI11_PARSE(app, argc, argv);
+  app.footer(repetita::cli::exit_status_footer(
+      {{0, "done without a fault"},
+       {1, "other errors (a signal, I/O)"},
+       {2, "usage error or bad argument, one line on stderr"},
+       {3, "a fault latched (0 V, --fault-ticks more ticks, drives stopped)"},
+       {4, "the drives never became operational (--wait-drives-s)"}}));
+  if (const auto rc = repetita::cli::parse(app, argc, argv, "repetita-ctrl")) return *rc;
 
   const Table* table = find_table(table_name);
   if (table == nullptr) {
@@ -202,10 +216,16 @@ int main(int argc, char** argv) {
   const long long ticks = std::llround(duration_s / sigma_s);
   if (feedback_timeout_s < 0) feedback_timeout_s = realtime ? 0.5 * sigma_s : 1.0;
 
-  std::error_code ec;
-  std::filesystem::create_directories(out_dir, ec);
-  if (ec) {
-    std::fprintf(stderr, "repetita-ctrl: --out %s: cannot create directory: %s\n", out_dir.c_str(), ec.message().c_str());
+  repetita::cli::Outputs outputs("repetita-ctrl");
+  std::string summary_tmp, trace_tmp, timing_tmp, stats_tmp;
+  try {
+    outputs.dir("--out", out_dir);
+    summary_tmp = outputs.add("--out", out_dir + "/summary.json");
+    trace_tmp = outputs.add("--out", out_dir + "/trace.csv");
+    timing_tmp = outputs.add("--out", out_dir + "/timing.json");
+    stats_tmp = outputs.add("--out", out_dir + "/ctrl_stats.json");
+  } catch (const repetita::cli::UsageError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
     return 2;
   }
   std::string err;
@@ -356,8 +376,8 @@ int main(int argc, char** argv) {
     sm.faults = ctl.faults();
     sm.first_fault_t_s = rec.first_fault_t_s;
     repetita::trace::summarize(rec.trace, sm);
-    repetita::trace::write_summary_json(sm, out_dir + "/summary.json");
-    repetita::trace::write_trace_csv(rec.trace, out_dir + "/trace.csv");
+    repetita::trace::write_summary_json(sm, summary_tmp);
+    repetita::trace::write_trace_csv(rec.trace, trace_tmp);
 
     const auto& c = realtime ? rt_board.counters() : lock_board.counters();
     const auto& bs = bus->stats();
@@ -380,7 +400,7 @@ int main(int argc, char** argv) {
     }
     timing["faults"] = ctl.faults();
     timing["fault_names"] = fault_names(ctl.faults());
-    write_text(out_dir + "/timing.json", timing.dump(2) + "\n");
+    write_text(timing_tmp, timing.dump(2) + "\n");
     nlohmann::json st;
     st["frames"] = {{"feedback_ok", c.feedback_ok}, {"feedback_stale", c.feedback_stale},
                     {"feedback_repeated", c.feedback_repeated}, {"feedback_timeouts", c.feedback_timeouts},
@@ -393,7 +413,8 @@ int main(int argc, char** argv) {
     st["faults"] = ctl.faults();
     st["fault_names"] = fault_names(ctl.faults());
     st["first_fault_t_s"] = rec.first_fault_t_s;
-    write_text(out_dir + "/ctrl_stats.json", st.dump(2) + "\n");
+    write_text(stats_tmp, st.dump(2) + "\n");
+    outputs.commit();
 
     std::printf("repetita-ctrl: %s %s, %lld ticks in %.2f s (%.0f ticks/s), faults %s; frames: stale/repeated feedback "
                 "%llu/%llu, bad %llu (unknown id %llu, length %llu, value %llu), error frames %llu\n",

@@ -3,8 +3,10 @@
 // heartbeat "stopped"), --duration is reached, or the controller is lost (every drive's
 // watchdog tripped and no SYNC for --idle-exit-s). Writes the plant truth to
 // DIR/trace.csv and DIR/summary.json (same keys as repetita-sil), DIR/sim_stats.json
-// (frame counters, end reason) and DIR/events.log.
+// (frame counters, end reason) and DIR/events.log, through temporaries renamed at the
+// end (repetita/cli/cli.hpp). Exit status: see --help (the footer).
 #include "repetita/can/socketcan.hpp"
+#include "repetita/cli/cli.hpp"
 #include "repetita/model/toml_fields.hpp"
 #include "repetita/robot_sim/robot_sim.hpp"
 
@@ -52,16 +54,25 @@ int main(int argc, char** argv) {
   app.add_option("--out", out_dir, "output directory")->required();
   app.add_option("--mode", mode, "lockstep | realtime")->check(CLI::IsMember({"lockstep", "realtime"}))->capture_default_str();
   app.add_option("--controller", controller, "controller TOML replacing the scenario's (trajectory for the error)");
-  app.add_option("--duration", duration_s, "stop after this many seconds of SYNC ticks (default: when the controller stops)");
-  app.add_option("--watchdog-s", opt.watchdog_s, "drive watchdog: no valid command for this long -> 0 V")->capture_default_str();
-  app.add_option("--idle-exit-s", opt.idle_exit_s, "exit when every drive is off and no SYNC came for this long")->capture_default_str();
+  app.add_option("--duration", duration_s, "stop after this many seconds of SYNC ticks (default: when the controller stops)")
+      ->check(repetita::cli::duration());
+  app.add_option("--watchdog-s", opt.watchdog_s, "drive watchdog: no valid command for this long -> 0 V")
+      ->check(repetita::cli::finite_positive(repetita::cli::kMaxWaitS))->capture_default_str();
+  app.add_option("--idle-exit-s", opt.idle_exit_s, "exit when every drive is off and no SYNC came for this long")
+      ->check(repetita::cli::finite_positive(repetita::cli::kMaxWaitS))->capture_default_str();
   app.add_option("--time-scale", opt.time_scale, "real time: wall seconds per plant second (as repetita-ctrl)")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(repetita::cli::finite_range(1e-3, 1e3))->capture_default_str();
   std::string bus_log;
   app.add_option("--bus-log", bus_log, "also log every frame this node sends or receives, candump -L format "
                  "(faster than a candump process in UML; error/RTR/29-bit frames are counted, not logged)");
-  app.add_option("--inject-every", opt.inject_every, "test: every N ticks drive 1 also sends a stale and a repeated feedback with a wrong position")->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
+  app.add_option("--inject-every", opt.inject_every, "test: every N ticks drive 1 also sends a stale and a repeated feedback with a wrong position")
+      ->check(CLI::Range(0, 1'000'000))->capture_default_str();
+  app.footer(repetita::cli::exit_status_footer(
+      {{0, "the controller stopped the run (or --duration reached)"},
+       {1, "a bus or I/O error"},
+       {2, "usage error or bad input (scenario, controller, --out), one line on stderr"},
+       {3, "ended without a controller stop (controller lost, or a signal)"}}));
+  if (const auto rc = repetita::cli::parse(app, argc, argv, "repetita-sim")) return *rc;
   opt.realtime = mode == "realtime";
 
   try {
@@ -72,12 +83,16 @@ int main(int argc, char** argv) {
     if (duration_s >= 0) {
       opt.max_ticks = std::llround(duration_s / info.sigma_s) + 1;
     }
-    std::error_code ec;
-    std::filesystem::create_directories(out_dir, ec);
-    if (ec) {
-      std::fprintf(stderr, "repetita-sim: --out %s: cannot create directory: %s\n", out_dir.c_str(), ec.message().c_str());
-      return 2;
-    }
+    repetita::cli::Outputs outputs("repetita-sim");
+    outputs.input("--scenario", scenario_path);
+    outputs.input("--controller", controller.empty() ? sc.controller_config : controller);
+    outputs.dir("--out", out_dir);
+    const std::string trace_tmp = outputs.add("--out", out_dir + "/trace.csv");
+    const std::string summary_tmp = outputs.add("--out", out_dir + "/summary.json");
+    const std::string stats_tmp = outputs.add("--out", out_dir + "/sim_stats.json");
+    const std::string events_tmp = outputs.add("--out", out_dir + "/events.log");
+    // tools/hil reads the bus log while the run goes: written in place
+    if (!bus_log.empty()) outputs.add_live("--bus-log", bus_log);
     // No receive filter: every frame is classified by the codec so that unknown ids,
     // wrong lengths and bad values are counted, not silently filtered by the kernel.
     repetita::can::SocketCanOptions so;
@@ -136,8 +151,8 @@ int main(int argc, char** argv) {
     if (status == 0 && (g_signal != 0 || end == rs::End::kControllerLost)) status = 3;
 
     const auto run = sim.finish();
-    repetita::trace::write_trace_csv(run.trace, out_dir + "/trace.csv");
-    repetita::trace::write_summary_json(run.summary, out_dir + "/summary.json");
+    repetita::trace::write_trace_csv(run.trace, trace_tmp);
+    repetita::trace::write_summary_json(run.summary, summary_tmp);
     const auto& c = sim.counters();
     const auto& bs = bus->stats();
     nlohmann::json j;
@@ -154,8 +169,10 @@ int main(int argc, char** argv) {
     j["watchdog_trips"] = c.watchdog_trips;
     j["socket"] = {{"tx_frames", bs.tx_frames}, {"tx_failed", bs.tx_failed}, {"rx_frames", bs.rx_frames},
                    {"rx_error_frames", bs.rx_error_frames}, {"rx_ignored", bs.rx_ignored}, {"rx_dropped", bs.rx_dropped}};
-    write_text(out_dir + "/sim_stats.json", j.dump(2) + "\n");
-    write_text(out_dir + "/events.log", sim.events());
+    write_text(stats_tmp, j.dump(2) + "\n");
+    write_text(events_tmp, sim.events());
+    if (log && std::fflush(log.get()) != 0) throw std::runtime_error(bus_log + ": write failed");
+    outputs.commit();
     const auto& s = run.summary;
     std::printf("repetita-sim: %s after %lld ticks: plant max|e| = [%.3g, %.3g, %.3g] rad; bad frames %llu "
                 "(unknown id %llu, length %llu, value %llu, error frames %llu), stale/repeated commands %llu/%llu, "
@@ -170,6 +187,9 @@ int main(int argc, char** argv) {
     if (status == 3) std::fprintf(stderr, "repetita-sim: ended without a controller stop (%s)\n", j["end"].get<std::string>().c_str());
     return status;
   } catch (const repetita::config::ConfigError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return 2;
+  } catch (const repetita::cli::UsageError& e) {
     std::fprintf(stderr, "%s\n", e.what());
     return 2;
   } catch (const std::exception& e) {

@@ -5,9 +5,12 @@
 //   repetita-gaingen --synthetic-joints 6 --out synthetic_6.cpp [--header ...] [--symbol ...]
 //       a synthetic table (random finite values) of that joint count, for sizes and costs
 // Exit status: 0 ok, 2 bad configuration or usage (one line on stderr), 1 I/O error.
+// Outputs are written to temporaries and renamed together at the end (cli::Outputs):
+// a failed run leaves none of them, and no output may be an input (config, robot file).
 #include "repetita/gaingen/config.hpp"
 #include "repetita/gaingen/emit.hpp"
 #include "repetita/gaingen/generate.hpp"
+#include "repetita/cli/cli.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -20,19 +23,12 @@
 
 namespace {
 
-// Writes via a temporary file and a rename, so a failed run never leaves a half file
-// that a build system would take as up to date.
+// Writes one output (the temporary cli::Outputs gave for it).
 void write_file(const std::string& path, const std::string& text) {
-  const std::filesystem::path p(path);
-  if (p.has_parent_path()) std::filesystem::create_directories(p.parent_path());
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    f << text;
-    f.close();
-    if (!f) throw std::runtime_error(tmp + ": cannot write");
-  }
-  std::filesystem::rename(tmp, p);
+  std::ofstream f(path, std::ios::binary | std::ios::trunc);
+  f << text;
+  f.close();
+  if (!f) throw std::runtime_error(path + ": cannot write");
 }
 
 std::string depfile_escape(const std::string& path) {
@@ -73,14 +69,11 @@ int main(int argc, char** argv) {
   app.add_option("--check-inductance-scales", scales,
                  "true L_a / nominal L_a at which to check the sampled loop's stability (0 = neglected)")
       ->delimiter(',')
-      ->check(CLI::NonNegativeNumber);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);
-    std::cerr << "repetita-gaingen: " << e.what() << " (see --help)\n";
-    return 2;
-  }
+      ->check(repetita::cli::finite_non_negative(1000.0));
+  app.footer(repetita::cli::exit_status_footer({{0, "table written"},
+                                                {1, "I/O error (nothing written)"},
+                                                {2, "usage error or bad configuration, one line on stderr (nothing written)"}}));
+  if (const auto rc = repetita::cli::parse(app, argc, argv, "repetita-gaingen")) return *rc;
 
   if (config_path.empty() && synthetic_joints == 0) {
     std::cerr << "repetita-gaingen: --config or --synthetic-joints is required (see --help)\n";
@@ -93,10 +86,17 @@ int main(int argc, char** argv) {
       return 2;
     }
     try {
+      repetita::cli::Outputs outputs("repetita-gaingen");
+      const std::string out_tmp = outputs.add("--out", out_path);
+      const std::string header_tmp = header_path.empty() ? std::string() : outputs.add("--header", header_path);
       if (symbol.empty()) symbol = "synthetic_" + std::to_string(synthetic_joints);
-      write_file(out_path, repetita::gaingen::emit_synthetic_source(synthetic_joints, synthetic_steps, synthetic_stride,
-                                                                    synthetic_seed, symbol, symbol));
-      if (!header_path.empty()) write_file(header_path, repetita::gaingen::emit_header(symbol, synthetic_joints));
+      write_file(out_tmp, repetita::gaingen::emit_synthetic_source(synthetic_joints, synthetic_steps, synthetic_stride,
+                                                                   synthetic_seed, symbol, symbol));
+      if (!header_path.empty()) write_file(header_tmp, repetita::gaingen::emit_header(symbol, synthetic_joints));
+      outputs.commit();
+    } catch (const repetita::cli::UsageError& e) {
+      std::cerr << e.what() << "\n";
+      return 2;
     } catch (const std::exception& e) {
       std::cerr << "repetita-gaingen: " << e.what() << "\n";
       return 1;
@@ -106,6 +106,18 @@ int main(int argc, char** argv) {
 
   try {
     const repetita::gaingen::ControllerConfig cfg = repetita::gaingen::load_controller_config(config_path);
+    // Every output checked (not an input, not a directory) before the generation runs.
+    repetita::cli::Outputs outputs("repetita-gaingen");
+    outputs.input("--config", config_path);
+    outputs.input("the robot file of --config", cfg.robot_file);
+    const std::string out_tmp = outputs.add("--out", out_path);
+    auto optional_output = [&](const char* option, const std::string& path) {
+      return path.empty() ? std::string() : outputs.add(option, path);
+    };
+    const std::string header_tmp = optional_output("--header", header_path);
+    const std::string report_tmp = optional_output("--report", report_path);
+    const std::string csv_tmp = optional_output("--dump-csv", csv_path);
+    const std::string depfile_tmp = optional_output("--depfile", depfile_path);
     const repetita::gaingen::GeneratedTable table = repetita::gaingen::generate(cfg, scales);
     if (const auto* l = repetita::gaingen::find_loop_check(table.diag, 1.0); l && !(l->max_spectral_radius < 1.0)) {
       std::cerr << config_path << ": warning: the sampled loop with the motor inductance modelled (nominal L_a) is unstable: "
@@ -114,18 +126,22 @@ int main(int argc, char** argv) {
     }
     if (symbol.empty()) symbol = repetita::gaingen::symbol_from_name(cfg.name);
     const std::string config_name = std::filesystem::path(config_path).filename().string();
-    write_file(out_path, repetita::gaingen::emit_source(table, symbol, config_name));
-    if (!header_path.empty()) write_file(header_path, repetita::gaingen::emit_header(symbol));
-    if (!report_path.empty()) write_file(report_path, repetita::gaingen::report_json(table));
-    if (!csv_path.empty()) write_file(csv_path, repetita::gaingen::dump_csv(table));
+    write_file(out_tmp, repetita::gaingen::emit_source(table, symbol, config_name));
+    if (!header_path.empty()) write_file(header_tmp, repetita::gaingen::emit_header(symbol));
+    if (!report_path.empty()) write_file(report_tmp, repetita::gaingen::report_json(table));
+    if (!csv_path.empty()) write_file(csv_tmp, repetita::gaingen::dump_csv(table));
     if (!depfile_path.empty()) {
       namespace fs = std::filesystem;
       std::string d = depfile_escape(fs::absolute(out_path).lexically_normal().string()) + ":";
       for (const std::string& in : {config_path, cfg.robot_file}) {
         d += " " + depfile_escape(fs::absolute(in).lexically_normal().string());
       }
-      write_file(depfile_path, d + "\n");
+      write_file(depfile_tmp, d + "\n");
     }
+    outputs.commit();
+  } catch (const repetita::cli::UsageError& e) {
+    std::cerr << e.what() << "\n";
+    return 2;
   } catch (const repetita::config::ConfigError& e) {
     std::cerr << e.what() << "\n";
     return 2;

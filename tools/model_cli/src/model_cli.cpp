@@ -1,5 +1,6 @@
 #include "repetita/model_cli/model_cli.hpp"
 
+#include "repetita/cli/cli.hpp"
 #include "repetita/model/toml_fields.hpp"
 
 #include <CLI/CLI.hpp>
@@ -93,14 +94,9 @@ int run(int argc, char** argv) {
   app.add_option("--q", q_text, "joint angles [rad]: a,b,c")->required();
   app.add_option("--qd", qd_text, "joint velocities [rad/s]: a,b,c")->required();
   app.add_option("--scale", scale_text, "parameter scale: 1 = true model, 0.95 = nominal (docs/design.md §2.8)");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::cerr << "repetita-model: " << e.what() << "\n";
-    return 2;
-  }
+  app.footer(repetita::cli::exit_status_footer(
+      {{0, "the terms printed"}, {2, "usage error or bad input (robot file, --q, --qd, --scale), one line on stderr"}}));
+  if (const auto rc = cli::parse(app, argc, argv, "repetita-model")) return *rc;
   try {
     const model::Vec3 q = parse_vec3(q_text, "--q");
     const model::Vec3 qd = parse_vec3(qd_text, "--qd");

@@ -1,6 +1,8 @@
 // repetita-sil: one scenario in software-in-the-loop (firmware core + true plant, one
 // process, no CAN). Writes DIR/summary.json, DIR/trace.csv and, through tools/plot,
-// DIR/error.png and DIR/voltage.png.
+// DIR/error.png and DIR/voltage.png. The run's files go through temporaries renamed
+// once all are written (repetita/cli/cli.hpp); the plots are drawn from them after.
+#include "repetita/cli/cli.hpp"
 #include "repetita/model/toml_fields.hpp"
 #include "repetita/sil/codec_loopback.hpp"
 #include "repetita/sil/sil.hpp"
@@ -35,7 +37,8 @@ int main(int argc, char** argv) {
   app.add_flag("--no-plots", no_plots, "skip error.png / voltage.png");
   app.add_flag("--codec-loopback", codec_loopback,
                "pass every value through the CAN codec and an in-process loopback bus (the HIL reference)");
-  app.add_option("--duration", duration_s, "with --codec-loopback: seconds to run instead of the scenario's");
+  app.add_option("--duration", duration_s, "with --codec-loopback: seconds to run instead of the scenario's")
+      ->check(repetita::cli::duration());
   app.add_option("--measurements", measurements,
                  "also write the measurements the controller read (the PIL replay input, tools/pil)");
   app.add_option("--seeds", seeds,
@@ -43,7 +46,11 @@ int main(int argc, char** argv) {
                  "seed's run gives trace.csv and summary.json, all of them DIR/seeds.json")
       ->delimiter(',')
       ->check(CLI::NonNegativeNumber);
-  CLI11_PARSE(app, argc, argv);
+  app.footer(repetita::cli::exit_status_footer(
+      {{0, "run done (a latched fault is a result: see summary.json)"},
+       {1, "an I/O error, or tools/plot failed"},
+       {2, "usage error or bad input (scenario, controller, output path), one line on stderr"}}));
+  if (const auto rc = repetita::cli::parse(app, argc, argv, "repetita-sil")) return *rc;
 
   try {
     auto sc = repetita::scenario::load_scenario(scenario_path);
@@ -52,7 +59,6 @@ int main(int argc, char** argv) {
       return 2;
     }
     if (!seeds.empty()) sc.disturbance_seed = static_cast<std::uint64_t>(seeds.front());
-    const auto table = repetita::sil::scenario_table(sc, controller);
     if (duration_s >= 0 && !codec_loopback) {
       std::fprintf(stderr, "repetita-sil: --duration: only with --codec-loopback\n");
       return 2;
@@ -61,26 +67,30 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "repetita-sil: --measurements: not with --codec-loopback\n");
       return 2;
     }
+    // Outputs checked before the run: none is an input, a directory or another output.
+    repetita::cli::Outputs outputs("repetita-sil");
+    outputs.input("--scenario", scenario_path);
+    outputs.input("--controller", controller.empty() ? sc.controller_config : controller);
+    const std::string measurements_tmp = measurements.empty() ? std::string() : outputs.add("--measurements", measurements);
+    outputs.dir("--out", out_dir);
+    const std::string trace_tmp = outputs.add("--out", out_dir + "/trace.csv");
+    const std::string summary_tmp = outputs.add("--out", out_dir + "/summary.json");
+    const std::string seeds_tmp = seeds.empty() ? std::string() : outputs.add("--seeds", out_dir + "/seeds.json");
+    const auto table = repetita::sil::scenario_table(sc, controller);
     const auto result = codec_loopback ? repetita::sil::run_codec_loopback(sc, table, duration_s)
                                        : repetita::sil::run(sc, table);
-    std::error_code ec;
-    std::filesystem::create_directories(out_dir, ec);
-    if (ec) {
-      std::fprintf(stderr, "repetita-sil: --out %s: cannot create directory: %s\n", out_dir.c_str(),
-                   ec.message().c_str());
-      return 2;
-    }
-    repetita::trace::write_trace_csv(result.trace, out_dir + "/trace.csv");
-    repetita::trace::write_summary_json(result.summary, out_dir + "/summary.json");
-    if (!measurements.empty()) repetita::trace::write_measurements_csv(result.trace, measurements);
+    repetita::trace::write_trace_csv(result.trace, trace_tmp);
+    repetita::trace::write_summary_json(result.summary, summary_tmp);
+    if (!measurements.empty()) repetita::trace::write_measurements_csv(result.trace, measurements_tmp);
     if (!seeds.empty()) {
       std::vector<repetita::trace::Summary> per_seed{result.summary};
       for (std::size_t i = 1; i < seeds.size(); ++i) {
         sc.disturbance_seed = static_cast<std::uint64_t>(seeds[i]);
         per_seed.push_back(repetita::sil::run(sc, table).summary);
       }
-      repetita::trace::write_summaries_json(per_seed, seeds, out_dir + "/seeds.json");
+      repetita::trace::write_summaries_json(per_seed, seeds, seeds_tmp);
     }
+    outputs.commit();
     const auto& s = result.summary;
     std::printf("%s: max|e| = [%.3g, %.3g, %.3g] rad, |e(end)| = %.3g rad, max|V| = [%.3g, %.3g, %.3g] V, faults %u\n",
                 s.scenario.c_str(), s.max_abs_error_rad[0], s.max_abs_error_rad[1], s.max_abs_error_rad[2],
@@ -92,6 +102,9 @@ int main(int argc, char** argv) {
     }
     return 0;
   } catch (const repetita::config::ConfigError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return 2;
+  } catch (const repetita::cli::UsageError& e) {
     std::fprintf(stderr, "%s\n", e.what());
     return 2;
   } catch (const std::exception& e) {
