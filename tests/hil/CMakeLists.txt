@@ -8,7 +8,7 @@ set(HIL_ARGS --build ${CMAKE_BINARY_DIR})
 if(REPETITA_SANITIZE)
   list(APPEND HIL_ARGS --native-only)
 endif()
-foreach(case lockstep inject faults realtime realistic)
+foreach(case lockstep inject faults realtime realistic sigterm)
   add_test(NAME hil.${case}
            COMMAND /usr/bin/python3 ${HIL_TEST} ${case} ${HIL_ARGS} --work ${CMAKE_CURRENT_BINARY_DIR}/${case})
   # One UML guest at a time: these runs are timing-sensitive (feedback timeouts) and a
@@ -22,7 +22,8 @@ endforeach()
 # docs/robustness.md with shorter runs, the same invariant checks I1-I3 as the full
 # run (one code path), plus: every fault was exercised. One UML guest for all.
 set(GATEWAY_FAULTS baseline loss-1% delay-2T duplicate babble error-frames ctrl-restart)
-set(GATEWAY_ARGS --check --build ${CMAKE_BINARY_DIR} --out ${CMAKE_CURRENT_BINARY_DIR}/gateway
+# (--out: a directory only this test writes; tools/faults/run marks it as its own)
+set(GATEWAY_ARGS --check --build ${CMAKE_BINARY_DIR} --out ${CMAKE_CURRENT_BINARY_DIR}/gateway.out
     --duration 0.5 --timeout 300)
 foreach(f ${GATEWAY_FAULTS})
   list(APPEND GATEWAY_ARGS --only ${f})
@@ -33,6 +34,13 @@ endif()
 add_test(NAME hil.gateway COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/faults/run ${GATEWAY_ARGS})
 set_tests_properties(hil.gateway PROPERTIES LABELS "hil" TIMEOUT 330 SKIP_RETURN_CODE 77
                      RESOURCE_LOCK repetita_uml_guest)
+
+# The runners' --out (issue 16, item 6): a foreign non-empty directory or a file is refused
+# before anything runs and nothing in it is touched. No bus needed (the refusal is first).
+add_test(NAME hil.out_dir_refused
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/runner_out_test.py --build ${CMAKE_BINARY_DIR}
+                 --work ${CMAKE_CURRENT_BINARY_DIR}/out_dir_refused)
+set_tests_properties(hil.out_dir_refused PROPERTIES LABELS "unit" TIMEOUT 120)
 
 # The same nodes without a bus (LoopbackBus): drive watchdog, stale/repeated frames,
 # missing feedback -> 0 V, codec-loopback SIL vs plain SIL. Runs in every build.

@@ -22,6 +22,9 @@ CASE
   realtime  a 10 s real-time run completes without a latched fault (tolerances loosened
             for User-Mode Linux, which is not a real-time kernel); tracking error and
             timing are printed, not asserted.
+  sigterm   SIGTERM to tools/hil while a 1 s run is under way (frames on the bus):
+            tools/hil exits 143 and leaves no process (no with-vcan, no User-Mode Linux
+            guest, no node) and no temporary directory (issue 16, item 11).
 Exit 77 (ctest skip) where neither CAN nor User-Mode Linux is available or with
 --native-only on a host without CAN (sanitizer builds).
 """
@@ -29,9 +32,12 @@ import argparse
 import json
 import logging
 import math
+import os
 import shutil
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 logging.disable(logging.CRITICAL)  # canmatrix: "xls is not supported" etc.
@@ -262,9 +268,52 @@ def case_realtime(a, work):
           f"SCHED_FIFO+mlockall {t['sched_fifo_and_mlockall']}")
 
 
+def pids_naming(text):
+    """Host processes whose command line contains `text` (pgrep -f), this one excluded."""
+    r = subprocess.run(["pgrep", "-f", "--", text], capture_output=True, text=True)
+    return [int(p) for p in r.stdout.split() if int(p) != os.getpid()]
+
+
+def case_sigterm(a, work):
+    # with-vcan makes its temporaries under TMPDIR, and the guest's command line names
+    # them (init=, uml_dir=): every process of this run is found by that path.
+    tmp = work / "tmp"
+    tmp.mkdir()
+    out = work / "hil"
+    cmd = [ROOT / "tools" / "hil", "--scenario", a.scenario, "--out", out, "--build", a.build, "--no-plots",
+           "--timeout", "400", "--duration", "1"] + (["--native-only"] if a.native_only else [])
+    print("$ " + " ".join(str(c) for c in cmd), flush=True)
+    p = subprocess.Popen([str(c) for c in cmd], cwd=ROOT, env=dict(os.environ, TMPDIR=str(tmp)))
+    # Mid-run: the bus log (candump inside the guest, through hostfs) has frames.
+    t0 = time.monotonic()
+    bus = out / "bus.log"
+    while p.poll() is None and time.monotonic() - t0 < 300 and not (bus.is_file() and bus.stat().st_size > 2000):
+        time.sleep(0.02)
+    running = p.poll() is None
+    if not running and p.returncode == 77:
+        print("SKIP: tools/with-vcan skipped the run")
+        sys.exit(77)
+    check(running, f"the run was under way when signalled ({bus.stat().st_size if bus.is_file() else 0} bytes "
+                   f"on the bus after {time.monotonic() - t0:.1f} s)")
+    before = pids_naming(str(tmp)) + pids_naming(str(out / "plant"))
+    p.send_signal(signal.SIGTERM)
+    try:
+        rc = p.wait(timeout=60)
+    except subprocess.TimeoutExpired:
+        p.kill()
+        rc = "timeout"
+    time.sleep(1.0)  # what is left would still be there
+    left = pids_naming(str(tmp)) + pids_naming(str(out / "plant"))
+    print(f"REPORT SIGTERM to tools/hil: exit {rc}, {len(before)} processes of the run before, {len(left)} after")
+    check(len(before) > 0, "the run's processes were found before the signal")
+    check(rc == 128 + signal.SIGTERM, f"tools/hil exit status 143 (got {rc})")
+    check(not left, f"no process of the run left ({left})")
+    check(not list(tmp.iterdir()), f"no temporary left in TMPDIR ({[x.name for x in tmp.iterdir()]})")
+
+
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("case", choices=["lockstep", "inject", "faults", "realtime", "realistic"])
+    ap.add_argument("case", choices=["lockstep", "inject", "faults", "realtime", "realistic", "sigterm"])
     ap.add_argument("--build", required=True)
     ap.add_argument("--work", required=True)
     ap.add_argument("--native-only", action="store_true")
@@ -278,7 +327,8 @@ def main():
     shutil.rmtree(work, ignore_errors=True)
     work.mkdir(parents=True)
     {"lockstep": case_lockstep, "inject": lambda a_, w: case_lockstep(a_, w, inject=True),
-     "faults": case_faults, "realtime": case_realtime, "realistic": case_realistic}[a.case](a, work)
+     "faults": case_faults, "realtime": case_realtime, "realistic": case_realistic,
+     "sigterm": case_sigterm}[a.case](a, work)
     print(f"{len(ERRORS)} failure(s)")
     return 1 if ERRORS else 0
 

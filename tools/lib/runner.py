@@ -1,0 +1,94 @@
+"""What the Python runners (tools/hil, tools/faults/run) share:
+
+check_out_dir, claim_out_dir: an output directory is the tool's own or new. A non-empty directory
+    without the tool's marker file is refused (exit 2, nothing touched): the runners
+    clear sub-directories of earlier runs, and `tools/hil --out` a source tree once
+    deleted its plant/ and controller/ folders.
+Children: child processes that end with the runner. SIGTERM, SIGINT or SIGHUP to the
+    runner is passed on to every child still running (with-vcan then stops its guest
+    and removes its temporaries), the runner waits for them and exits 128 + signal.
+"""
+import os
+import signal
+import subprocess
+import sys
+from pathlib import Path
+
+MARKER_PREFIX = ".repetita-"
+
+
+def fail(prog, msg, code=2):
+    print(f"{prog}: {msg}", file=sys.stderr)
+    sys.exit(code)
+
+
+def check_out_dir(path, prog, tool):
+    """Exits 2 with one line when `path` exists and is not a directory, or is a non-empty
+    directory that no earlier run of `tool` made (no marker). Touches nothing."""
+    out = Path(path)
+    marker = MARKER_PREFIX + tool
+    if out.exists() or out.is_symlink():
+        if not out.is_dir():
+            fail(prog, f"--out {path}: exists and is not a directory")
+        try:
+            entries = [e.name for e in os.scandir(out)]
+        except OSError as e:
+            fail(prog, f"--out {path}: cannot list: {e.strerror}")
+        if entries and marker not in entries:
+            fail(prog, f"--out {path}: not empty and not an output directory of {prog} (no {marker} file); "
+                       "give a new or empty directory")
+
+
+def claim_out_dir(path, prog, tool):
+    """check_out_dir, then returns the resolved directory `path`, made if missing, with the
+    marker file of `tool` in it."""
+    check_out_dir(path, prog, tool)
+    out = Path(path)
+    marker = MARKER_PREFIX + tool
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        (out / marker).write_text(f"written by {prog}: this directory holds its outputs; a new run may replace them\n")
+    except OSError as e:
+        fail(prog, f"--out {path}: {e.strerror}")
+    return out.resolve()
+
+
+class Children:
+    """Starts child processes and ends them with the runner (see the module text).
+
+        kids = Children()
+        rc = kids.run(cmd, cwd=ROOT)          # like subprocess.run(...).returncode
+    """
+
+    def __init__(self, grace_s=30.0):
+        self.procs = []
+        self.grace_s = grace_s
+        for s in (signal.SIGTERM, signal.SIGINT, signal.SIGHUP):
+            signal.signal(s, self._on_signal)
+
+    def popen(self, cmd, **kw):
+        p = subprocess.Popen(cmd, **kw)
+        self.procs.append(p)
+        return p
+
+    def run(self, cmd, **kw):
+        p = self.popen(cmd, **kw)
+        rc = p.wait()
+        self.procs.remove(p)
+        return rc
+
+    def _on_signal(self, signum, _frame):
+        for s in (signal.SIGTERM, signal.SIGINT, signal.SIGHUP):
+            signal.signal(s, signal.SIG_IGN)  # one clean-up, not one per signal
+        live = [p for p in self.procs if p.poll() is None]
+        for p in live:
+            p.send_signal(signal.SIGTERM)
+        for p in live:
+            try:
+                p.wait(timeout=self.grace_s)
+            except subprocess.TimeoutExpired:
+                p.kill()
+                p.wait()
+        print(f"{Path(sys.argv[0]).name}: stopped by signal {signum}; "
+              f"{len(live)} child process(es) ended", file=sys.stderr)
+        os._exit(128 + signum)
