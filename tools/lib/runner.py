@@ -12,6 +12,7 @@ import os
 import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 MARKER_PREFIX = ".repetita-"
@@ -77,18 +78,34 @@ class Children:
         self.procs.remove(p)
         return rc
 
+    @staticmethod
+    def _reaped(p):
+        try:
+            return os.waitpid(p.pid, os.WNOHANG)[0] != 0
+        except ChildProcessError:  # reaped already
+            return True
+
     def _on_signal(self, signum, _frame):
         for s in (signal.SIGTERM, signal.SIGINT, signal.SIGHUP):
             signal.signal(s, signal.SIG_IGN)  # one clean-up, not one per signal
-        live = [p for p in self.procs if p.poll() is None]
-        for p in live:
-            p.send_signal(signal.SIGTERM)
+        live = [p for p in self.procs if p.returncode is None]
         for p in live:
             try:
-                p.wait(timeout=self.grace_s)
-            except subprocess.TimeoutExpired:
+                p.send_signal(signal.SIGTERM)
+            except OSError:
+                pass
+        # os.waitpid, not Popen.wait: the main code may be inside p.wait(), which holds
+        # the Popen's wait lock while this handler runs (a second wait would deadlock).
+        deadline = time.monotonic() + self.grace_s
+        for p in live:
+            while not self._reaped(p) and time.monotonic() < deadline:
+                time.sleep(0.05)
+            if not self._reaped(p):
                 p.kill()
-                p.wait()
+                try:
+                    os.waitpid(p.pid, 0)
+                except ChildProcessError:
+                    pass
         print(f"{Path(sys.argv[0]).name}: stopped by signal {signum}; "
               f"{len(live)} child process(es) ended", file=sys.stderr)
         os._exit(128 + signum)
