@@ -41,6 +41,11 @@ add_test(NAME hil.out_dir_refused
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/runner_out_test.py --build ${CMAKE_BINARY_DIR}
                  --work ${CMAKE_CURRENT_BINARY_DIR}/out_dir_refused)
 set_tests_properties(hil.out_dir_refused PROPERTIES LABELS "unit" TIMEOUT 120)
+# ... and their numeric options (item 7): NaN, infinities, out of range -> exit 2, one line.
+add_test(NAME hil.runner_numbers
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/runner_out_test.py --numbers --build ${CMAKE_BINARY_DIR}
+                 --work ${CMAKE_CURRENT_BINARY_DIR}/runner_numbers)
+set_tests_properties(hil.runner_numbers PROPERTIES LABELS "unit" TIMEOUT 120)
 
 # The same nodes without a bus (LoopbackBus): drive watchdog, stale/repeated frames,
 # missing feedback -> 0 V, codec-loopback SIL vs plain SIL. Runs in every build.

@@ -7,7 +7,10 @@ else, and leave every file as it was; --out a file: exit 2, one line, no traceba
 directory with the tool's marker is accepted. No CAN or User-Mode Linux is needed: the
 refusal comes first.
 
-usage: runner_out_test.py --build DIR --work DIR
+usage: runner_out_test.py --build DIR --work DIR [--numbers]
+
+--numbers instead (issue 16, item 7): the runners' numeric options refuse NaN, infinities
+and out-of-range values with one line and exit 2, before anything runs.
 
 --build is a real build (so that nothing but the --out check can stop the runner) and
 --native-only keeps a runner that got past it from booting User-Mode Linux (exit 77):
@@ -53,14 +56,35 @@ def run(cmd):
     return r
 
 
+def numbers(a, work):
+    hil = [ROOT / "tools" / "hil", "--scenario", ROOT / "gains" / "sim2.toml", "--build", a.build, "--native-only"]
+    faults = ["/usr/bin/python3", ROOT / "tools" / "faults" / "run", "--build", a.build, "--native-only",
+              "--only", "baseline"]
+    cases = [(hil, "--duration", v) for v in ("nan", "inf", "-1", "0", "1e13")] + [
+        (hil, "--watchdog-s", "nan"), (hil, "--feedback-timeout-s", "-inf"), (hil, "--deadline-tolerance-s", "nan"),
+        (hil, "--time-scale", "0"), (hil, "--timeout", "nan"),
+        (faults, "--duration", "nan"), (faults, "--duration", "-5"), (faults, "--timeout", "inf")]
+    for i, (cmd, opt, val) in enumerate(cases):
+        out = work / f"out{i}"
+        r = run(cmd + ["--out", out, opt, val])
+        name = "tools/hil" if cmd is hil else "tools/faults/run"
+        check(r.returncode == 2 and r.stderr.count("\n") == 1 and opt in r.stderr and not out.exists(),
+              f"{name} {opt} {val}: exit 2, one line naming {opt}, no --out made")
+    print(f"{len(ERRORS)} failure(s)")
+    return 1 if ERRORS else 0
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--build", required=True)
     ap.add_argument("--work", required=True)
+    ap.add_argument("--numbers", action="store_true")
     a = ap.parse_args()
     work = Path(a.work)
     shutil.rmtree(work, ignore_errors=True)
     work.mkdir(parents=True)
+    if a.numbers:
+        return numbers(a, work)
     tools = {
         "tools/hil": lambda out: [ROOT / "tools" / "hil", "--scenario", ROOT / "gains" / "sim2.toml", "--out", out,
                                   "--duration", "1", "--build", a.build, "--native-only"],

@@ -4,10 +4,13 @@ check_out_dir, claim_out_dir: an output directory is the tool's own or new. A no
     without the tool's marker file is refused (exit 2, nothing touched): the runners
     clear sub-directories of earlier runs, and `tools/hil --out` a source tree once
     deleted its plant/ and controller/ folders.
+ArgumentParser, finite: usage errors on one line with exit 2; numbers finite and in range.
 Children: child processes that end with the runner. SIGTERM, SIGINT or SIGHUP to the
     runner is passed on to every child still running (with-vcan then stops its guest
     and removes its temporaries), the runner waits for them and exits 128 + signal.
 """
+import argparse
+import math
 import os
 import signal
 import subprocess
@@ -21,6 +24,37 @@ MARKER_PREFIX = ".repetita-"
 def fail(prog, msg, code=2):
     print(f"{prog}: {msg}", file=sys.stderr)
     sys.exit(code)
+
+
+class ArgumentParser(argparse.ArgumentParser):
+    """argparse with the project's usage error: one line "prog: message (see --help)",
+    exit 2 (argparse prints the whole usage first)."""
+
+    def error(self, message):
+        fail(self.prog, f"{message} (see --help)")
+
+
+def finite(lo, hi, lo_open=False):
+    """An argparse type: a finite number in [lo, hi] ((lo, hi] with lo_open). float()
+    alone takes 'nan' and 'inf'."""
+    what = f"a finite number in {'(' if lo_open else '['}{lo:g}, {hi:g}]"
+
+    def parse(text):
+        try:
+            v = float(text)
+        except ValueError:
+            v = math.nan
+        if not math.isfinite(v) or v < lo or v > hi or (lo_open and v == lo):
+            raise argparse.ArgumentTypeError(f"expected {what}, got '{text}'")
+        return v
+
+    parse.__name__ = what  # argparse names the type in its message
+    return parse
+
+
+# The C++ tools' limits (tools/cli/include/repetita/cli/cli.hpp).
+MAX_DURATION_S = 1000.0
+MAX_WAIT_S = 3600.0
 
 
 def check_out_dir(path, prog, tool):
