@@ -1,13 +1,14 @@
-"""What the Python runners (tools/hil, tools/faults/run) share:
+"""What the Python runners share:
 
-check_out_dir, claim_out_dir: an output directory is the tool's own or new. A non-empty directory
-    without the tool's marker file is refused (exit 2, nothing touched): the runners
-    clear sub-directories of earlier runs, and `tools/hil --out` a source tree once
-    deleted its plant/ and controller/ folders.
+check_out_dir, claim_out_dir (tools/hil, tools/faults/run): an output directory is the
+    tool's own or new. A non-empty directory without the tool's marker file is refused
+    (exit 2, nothing touched): the runners clear sub-directories of earlier runs, and
+    `tools/hil --out` a source tree once deleted its plant/ and controller/ folders.
 ArgumentParser, finite: usage errors on one line with exit 2; numbers finite and in range.
-Children: child processes that end with the runner. SIGTERM, SIGINT or SIGHUP to the
-    runner is passed on to every child still running (with-vcan then stops its guest
-    and removes its temporaries), the runner waits for them and exits 128 + signal.
+Children: child processes that end with the runner (tools/hil, tools/faults/run,
+    tools/reproduce, tools/realistic). SIGTERM, SIGINT or SIGHUP to the runner is
+    passed on to every child still running (with-vcan then stops its guest and removes
+    its temporaries); the runner waits for them and exits 128 + signal.
 """
 import argparse
 import math
@@ -118,6 +119,15 @@ class Children:
             return os.waitpid(p.pid, os.WNOHANG)[0] != 0
         except ChildProcessError:  # reaped already
             return True
+
+    def run_completed(self, cmd, capture_output=False, **kw):
+        """Like subprocess.run(cmd, capture_output=..., text=...): a CompletedProcess."""
+        if capture_output:
+            kw.update(stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+        p = self.popen(cmd, **kw)
+        out, err = p.communicate()
+        self.procs.remove(p)
+        return subprocess.CompletedProcess(cmd, p.returncode, out, err)
 
     def _on_signal(self, signum, _frame):
         for s in (signal.SIGTERM, signal.SIGINT, signal.SIGHUP):
