@@ -253,6 +253,28 @@ TEMPLATE_TEST_CASE("fw tick: matches an independent double reference (stride 1, 
   CHECK(linear_ticks > 0);
 }
 
+namespace {
+
+// The table of the linear test plant x_{k+1} = A x_k + B u_k (+ B d) of the TDC cases:
+// A = [I, s I; 0, A_l], B = [0; b I], K = [k1 I, k2 I], q_d = qd_d = V_d = 0.
+template <int N>
+OwnedTable<N> linear_plant_table(double s, double b, double k1, double k2, const double (&Al)[N][N]) {
+  OwnedTable<N> t = make_zero_table<N>(8, 1, float(s), 1e4f);
+  for (TableStep<N>& st : t.steps) {
+    for (int i = 0; i < N; ++i) {
+      st.K[i * 2 * N + i] = float(k1);
+      st.K[i * 2 * N + N + i] = float(k2);
+      st.pinvB_lower[i * N + i] = float(1.0 / b);
+      st.B_lower[i * N + i] = float(b);
+      for (int c2 = 0; c2 < N; ++c2) st.A_lower[i * N + c2] = float(Al[i][c2]);
+    }
+  }
+  t.seal();
+  return t;
+}
+
+}  // namespace
+
 TEMPLATE_TEST_CASE("fw tick: TDC cancels a constant matched disturbance after one step", "[firmware]",
                    FW_JOINT_COUNTS) {
   constexpr int N = TestType::value;
@@ -283,17 +305,8 @@ TEMPLATE_TEST_CASE("fw tick: TDC cancels a constant matched disturbance after on
     x0[j] = kE0[j % 3] * scale;
     x0[N + j] = kEd0[j % 3] * scale;
   }
-  OwnedTable<N> t = make_zero_table<N>(8, 1, float(s), 1e4f);
-  for (TableStep<N>& st : t.steps) {
-    for (int i = 0; i < N; ++i) {
-      st.K[i * 2 * N + i] = float(k1);
-      st.K[i * 2 * N + N + i] = float(k2);
-      st.pinvB_lower[i * N + i] = float(1.0 / b);
-      st.B_lower[i * N + i] = float(b);
-      for (int c2 = 0; c2 < N; ++c2) st.A_lower[i * N + c2] = float(Al[i][c2]);
-    }
-  }
-  t.seal();  // q_d = qd_d = 0, V_d = 0: measurement q = -e, qd = -ed
+  // q_d = qd_d = 0, V_d = 0: measurement q = -e, qd = -ed
+  const OwnedTable<N> t = linear_plant_table<N>(s, b, k1, k2, Al);
 
   auto plant_step = [&](double* x, const double* u, const double* dist) {
     double nx[2 * N];
@@ -791,17 +804,7 @@ TEMPLATE_TEST_CASE("fw predict: lost readings are predicted from the model for u
     x0[j] = 0.02 - 0.005 * j;
     x0[N + j] = 0.01 * (j % 2 == 0 ? 1 : -1);
   }
-  OwnedTable<N> t = make_zero_table<N>(8, 1, float(s), 1e4f);
-  for (TableStep<N>& st : t.steps) {
-    for (int i = 0; i < N; ++i) {
-      st.K[i * 2 * N + i] = float(k1);
-      st.K[i * 2 * N + N + i] = float(k2);
-      st.pinvB_lower[i * N + i] = float(1.0 / b);
-      st.B_lower[i * N + i] = float(b);
-      for (int c2 = 0; c2 < N; ++c2) st.A_lower[i * N + c2] = float(Al[i][c2]);
-    }
-  }
-  t.seal();
+  const OwnedTable<N> t = linear_plant_table<N>(s, b, k1, k2, Al);
   auto plant_step = [&](double* x, const double* u) {
     double nx[2 * N];
     for (int i = 0; i < N; ++i) {

@@ -202,7 +202,8 @@ def case_realistic(a, work):
 
 
 def case_faults(a, work):
-    # 1. the robot (all drives) dies: the controller must go to 0 V within 3 ticks.
+    # 1. the robot (all drives) dies: the controller predicts the missing feedback for
+    #    --max-predicted-ticks (3) ticks, then latches and goes to 0 V: within 4 ticks.
     out = work / "kill-sim"
     hil(a, out, "--duration", "10", "--kill", "sim@1.0", "--feedback-timeout-s", "0.5")
     info = json.loads((out / "hil.json").read_text())
@@ -214,10 +215,12 @@ def case_faults(a, work):
     last_fb = max(k for k, t in enumerate(ticks) if len(t["q"]) == 3)
     after = ticks[last_fb + 1:]
     zero_at = next((i + 1 for i, t in enumerate(after) if len(t["V"]) == 3 and all(v == 0.0 for v in t["V"].values())), None)
-    check(zero_at is not None and zero_at <= 3, f"0 V on every joint {zero_at} tick(s) after the last feedback "
-          f"(tick {last_fb}), at most 3")
+    check(zero_at is not None and zero_at <= 4, f"0 V on every joint {zero_at} tick(s) after the last feedback "
+          f"(tick {last_fb}), at most 4 (3 predicted ticks)")
     nonzero = [t for t in after if any(v != 0.0 for v in t["V"].values())]
-    check(not nonzero, f"no non-zero command after the last feedback ({len(nonzero)} ticks)")
+    check(len(nonzero) <= 3, f"non-zero commands after the last feedback only on the 3 predicted ticks "
+          f"({len(nonzero)} ticks)")
+    check(c.get("predicted_ticks", 0) == 3, f"{c.get('predicted_ticks')} predicted ticks (3)")
     check(any(n == "EMCY_Controller" and code == 0x6000 for _, n, code in emcy), "controller EMCY 0x6000 on the bus")
 
     # 2. the controller dies: every drive's watchdog -> 0 V, EMCY 0x8250, pre-operational.
