@@ -57,6 +57,7 @@ TEST_CASE("parse_vec3 accepts three numbers and names the argument otherwise", "
   CHECK_THROWS_AS(model_cli::parse_scale("0", "--scale"), ArgumentError);
   CHECK_THROWS_AS(model_cli::parse_scale("-1", "--scale"), ArgumentError);
   CHECK_THROWS_AS(model_cli::parse_scale("x", "--scale"), ArgumentError);
+  CHECK_THROWS_AS(model_cli::parse_scale("1e308", "--scale"), ArgumentError);
 }
 
 TEST_CASE("model_terms JSON has every key and round-trips the doubles exactly", "[model_cli]") {
@@ -102,8 +103,11 @@ TEST_CASE("repetita-model exits 2 with one line naming the bad argument or file"
   const Case cases[] = {
       {"short_q", robot + " --q 0.1,0.2 --qd 0,0,0", "--q: expected three finite numbers"},
       {"word_qd", robot + " --q 0,0,0 --qd 0,fast,0", "--qd: expected three finite numbers"},
-      {"zero_scale", robot + " --q 0,0,0 --qd 0,0,0 --scale 0", "--scale: expected a finite number > 0"},
-      {"word_scale", robot + " --q 0,0,0 --qd 0,0,0 --scale big", "--scale: expected a finite number > 0"},
+      {"zero_scale", robot + " --q 0,0,0 --qd 0,0,0 --scale 0", "--scale: expected a number in [0.001, 1000]"},
+      {"word_scale", robot + " --q 0,0,0 --qd 0,0,0 --scale big", "--scale: expected a number in [0.001, 1000]"},
+      {"huge_scale", robot + " --q 0,0,0 --qd 0,0,0 --scale 1e308", "--scale: expected a number in [0.001, 1000]"},
+      // finite inputs whose terms overflow: an error naming the first non-finite term, not nulls
+      {"overflow", robot + " --q 0.3,0.5,0.7 --qd 1e200,1e200,1e200", "got a non-finite Cqd[0]"},
       {"no_file", "--robot /nonexistent.toml --q 0,0,0 --qd 0,0,0", "/nonexistent.toml"},
       {"bad_file", "--robot '" + bad_robot + "' --q 0,0,0 --qd 0,0,0", bad_robot + ": g_mps2: expected a number"},
       {"missing_q", robot + " --qd 0,0,0", "--q"},

@@ -390,10 +390,10 @@ int main(int argc, char** argv) {
         reported_faults = r.command.faults;
       }
       if (fault_countdown >= 0 && fault_countdown-- == 0) break;
-      // Heartbeat: lockstep reads the clock every 64 ticks only (a syscall in UML), and
-      // after a tick that waited out a feedback timeout (that wait is wall time).
-      if (!realtime && (k & 63) != 0 && (r.command.status & fw::kStatusPredicted) == 0u) continue;
-      const std::uint64_t now = monotonic_now_ns();
+      // Heartbeat every 100 ms of wall time, which the drives' heartbeat consumer watches:
+      // the board read the clock when it sent this tick's SYNC, so no second clock read
+      // (a syscall in UML) is needed; a slow tick (a flood, a feedback wait) still sends it.
+      const std::uint64_t now = realtime ? rt_board.sync_sent_ns() : lock_board.sync_sent_ns();
       if (now >= next_hb) {
         send_heartbeat(can::NmtState::kOperational);
         next_hb = now + 100'000'000u;

@@ -68,10 +68,30 @@ model::Vec3 parse_vec3(const std::string& text, const std::string& arg) {
 
 double parse_scale(const std::string& text, const std::string& arg) {
   double x = 0.0;
-  if (!parse_number(text, x) || !(x > 0.0)) {
-    throw ArgumentError(arg + ": expected a finite number > 0, got \"" + text + "\"");
+  // The configs' range for a parameter scale (tools/gaingen, scenarios): beyond it the
+  // terms overflow (1e308 printed 27 nulls).
+  if (!parse_number(text, x) || !(x >= 1e-3 && x <= 1e3)) {
+    throw ArgumentError(arg + ": expected a number in [0.001, 1000], got \"" + text + "\"");
   }
   return x;
+}
+
+// The first non-finite number in `j` (nlohmann would print it as null), by its path.
+static std::string first_non_finite(const nlohmann::json& j, const std::string& path) {
+  if (j.is_number_float() && !std::isfinite(j.get<double>())) return path;
+  if (j.is_object()) {
+    for (const auto& [k, v] : j.items()) {
+      const std::string p = first_non_finite(v, path.empty() ? k : path + "." + k);
+      if (!p.empty()) return p;
+    }
+  }
+  if (j.is_array()) {
+    for (std::size_t i = 0; i < j.size(); ++i) {
+      const std::string p = first_non_finite(j[i], path + "[" + std::to_string(i) + "]");
+      if (!p.empty()) return p;
+    }
+  }
+  return {};
 }
 
 nlohmann::json model_terms(const model::RobotParams& p, const model::Vec3& q, const model::Vec3& qd) {
@@ -102,7 +122,11 @@ int run(int argc, char** argv) {
     const model::Vec3 qd = parse_vec3(qd_text, "--qd");
     const double scale = parse_scale(scale_text, "--scale");
     const model::RobotParams p = model::load_robot(robot).nominal(scale);
-    std::cout << model_terms(p, q, qd).dump(2) << "\n";
+    const nlohmann::json terms = model_terms(p, q, qd);
+    if (const std::string bad = first_non_finite(terms, ""); !bad.empty()) {
+      throw ArgumentError("--q/--qd/--scale: expected values for which the model is finite, got a non-finite " + bad);
+    }
+    std::cout << terms.dump(2) << "\n";
   } catch (const ArgumentError& e) {
     std::cerr << "repetita-model: " << e.what() << "\n";
     return 2;
