@@ -28,9 +28,10 @@ target_link_libraries(repetita_scenario PUBLIC repetita::model repetita::plant)
 repetita_warnings(repetita_scenario)
 # The desired trajectory of a controller configuration ([trajectory]): the gain
 # generator builds the table along it, the robot-sim measures the truth error against it.
+# Every kind (cosine, Fourier, periodic spline, CSV) lives here and nowhere else.
 add_library(repetita_trajectory trajectory/src/trajectory.cpp)
 target_include_directories(repetita_trajectory PUBLIC trajectory/include)
-target_link_libraries(repetita_trajectory PUBLIC repetita::model Eigen3::Eigen)
+target_link_libraries(repetita_trajectory PUBLIC repetita::model Eigen3::Eigen PRIVATE GSL::gsl)
 repetita_warnings(repetita_trajectory)
 
 # Trace rows, run summaries and their files (trace.csv, summary.json, ...): written by

@@ -4,6 +4,7 @@ target_link_libraries(repetita_catch_main PUBLIC Catch2::Catch2)
 
 add_subdirectory(model)
 add_subdirectory(gaingen)
+add_subdirectory(trajectory)
 add_subdirectory(firmware)
 add_subdirectory(can)
 add_subdirectory(sil)

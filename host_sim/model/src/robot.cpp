@@ -252,9 +252,16 @@ RobotParams load_robot(const std::string& path) {
   p.g_mps2 = f.non_negative("g_mps2");
   const auto links = f.array_of_tables("link", kJoints);
   for (std::size_t i = 0; i < links.size(); ++i) {
-    links[i].only({"dh", "mass_kg", "com_m", "inertia_kgm2"});
+    links[i].only({"dh", "mass_kg", "com_m", "inertia_kgm2", "q_min_rad", "q_max_rad", "qd_max_radps"});
     p.dh[i] = load_dh(links[i].table("dh"), i);
     p.links[i] = load_link(links[i]);
+    JointLimits& lim = p.limits[i];
+    if (links[i].has("q_min_rad")) lim.q_min_rad = links[i].number("q_min_rad");
+    if (links[i].has("q_max_rad")) lim.q_max_rad = links[i].number("q_max_rad");
+    if (!(lim.q_min_rad < lim.q_max_rad)) {
+      links[i].fail("q_max_rad", "a number > q_min_rad = " + num(lim.q_min_rad), num(lim.q_max_rad));
+    }
+    if (links[i].has("qd_max_radps")) lim.qd_max_radps = links[i].positive("qd_max_radps");
   }
   const auto motors = f.array_of_tables("motor", kJoints);
   for (std::size_t i = 0; i < motors.size(); ++i) p.motors[i] = load_motor(motors[i]);

@@ -209,6 +209,50 @@ std::vector<Fields> Fields::array_of_tables(std::string_view key, std::size_t n)
   return out;
 }
 
+std::vector<Fields> Fields::array_of_tables(std::string_view key) const {
+  const toml::node& nd = node(key);
+  const toml::array* arr = nd.as_array();
+  const std::string expected = "an array of tables ([[" + key_path(key) + "]])";
+  if (arr == nullptr) fail(key, expected, describe(nd));
+  std::vector<Fields> out;
+  for (std::size_t i = 0; i < arr->size(); ++i) {
+    const toml::table* t = arr->get(i)->as_table();
+    if (t == nullptr) fail(key, expected, describe(*arr->get(i)) + " at index " + std::to_string(i));
+    out.emplace_back(*t, file_, key_path(key) + "[" + std::to_string(i) + "]");
+  }
+  return out;
+}
+
+std::vector<std::vector<double>> Fields::number_rows(std::string_view key, std::size_t n_rows) const {
+  const toml::node& nd = node(key);
+  const toml::array* rows = nd.as_array();
+  const std::string expected = "an array of " + std::to_string(n_rows) + " arrays of numbers";
+  if (rows == nullptr || rows->size() != n_rows) fail(key, expected, describe(nd));
+  std::vector<std::vector<double>> out(n_rows);
+  for (std::size_t r = 0; r < n_rows; ++r) {
+    const toml::array* row = rows->get(r)->as_array();
+    if (row == nullptr || row->empty()) {
+      fail(key, expected + " (each non-empty)", describe(*rows->get(r)) + " at row " + std::to_string(r));
+    }
+    for (std::size_t i = 0; i < row->size(); ++i) {
+      const toml::node& e = *row->get(i);
+      double v = 0.0;
+      if (auto x = e.value_exact<int64_t>()) {
+        v = static_cast<double>(*x);
+      } else if (auto f = e.value_exact<double>()) {
+        v = *f;
+      } else {
+        fail(key, expected, describe(e) + " at [" + std::to_string(r) + "][" + std::to_string(i) + "]");
+      }
+      if (!std::isfinite(v)) {
+        fail(key, expected + " (finite)", number_text(v) + " at [" + std::to_string(r) + "][" + std::to_string(i) + "]");
+      }
+      out[r].push_back(v);
+    }
+  }
+  return out;
+}
+
 void Fields::only(const std::vector<std::string>& known) const {
   for (const auto& [k, v] : *table_) {
     if (std::find(known.begin(), known.end(), std::string(k.str())) == known.end()) {

@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 
 #include <array>
+#include <limits>
 #include <string>
 
 namespace repetita::model {
@@ -39,10 +40,19 @@ struct Motor {
   double L_a = 0.0;  // armature inductance [H]
 };
 
+// Optional limits of one joint ([[link]] q_min_rad, q_max_rad, qd_max_radps): the
+// gain generator checks the desired trajectory against them. Absent = no limit.
+struct JointLimits {
+  double q_min_rad = -std::numeric_limits<double>::infinity();
+  double q_max_rad = std::numeric_limits<double>::infinity();
+  double qd_max_radps = std::numeric_limits<double>::infinity();  // on |qd|
+};
+
 struct RobotParams {
   std::array<DhRow, kJoints> dh{};
   std::array<LinkInertia, kJoints> links{};
   std::array<Motor, kJoints> motors{};
+  std::array<JointLimits, kJoints> limits{};  // not scaled by nominal(): geometry, not a parameter
   double g_mps2 = 9.8;
 
   // The controller's nominal model: every parameter of Tables 2 and 3 and K_m scaled

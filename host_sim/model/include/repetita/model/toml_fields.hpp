@@ -58,6 +58,9 @@ class Fields {
   Eigen::Vector3d vec3(std::string_view key) const;
   Fields table(std::string_view key) const;                    // nested table
   std::vector<Fields> array_of_tables(std::string_view key, std::size_t n) const;
+  std::vector<Fields> array_of_tables(std::string_view key) const;  // any count
+  // n_rows arrays of numbers, each of any length >= 1 (e.g. per-joint coefficients).
+  std::vector<std::vector<double>> number_rows(std::string_view key, std::size_t n_rows) const;
 
   // Rejects keys this loader does not know (typos must not be ignored silently).
   void only(const std::vector<std::string>& known) const;
