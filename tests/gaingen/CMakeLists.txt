@@ -11,7 +11,7 @@ catch_discover_tests(repetita-test-gaingen-riccati)
 repetita_add_gain_table(NAME gaingen_small CONFIG ${CMAKE_CURRENT_SOURCE_DIR}/data/small.toml)
 
 find_package(ZLIB REQUIRED)
-add_executable(repetita-test-gaingen test_table.cpp test_bad_input.cpp test_stability.cpp)
+add_executable(repetita-test-gaingen test_table.cpp test_bad_input.cpp test_stability.cpp test_trajectory_kinds.cpp)
 target_link_libraries(repetita-test-gaingen PRIVATE
   repetita_gaingen repetita::table::gaingen_small repetita::table::paper_95 repetita::table::paper_70
   repetita_catch_main ZLIB::ZLIB)

@@ -58,6 +58,7 @@ struct Case {
   std::string text;
   const char* key;        // the key the message must name
   const char* expected;   // a fragment of what the message says was expected
+  bool per_joint = false; // a feasibility check: one line per failing joint (each naming the file)
 };
 
 std::vector<Case> cases() {
@@ -97,7 +98,8 @@ std::vector<Case> cases() {
        "eigenvalues in [1e-9, 1e12]"},
       {"Q_over_R", replace(b, "R_diag = [10.0, 10.0, 10.0]", "R_diag = [1e-7, 10.0, 10.0]"), "lqr.Q",
        "max eig(Q) / min eig(R) <= 1e14"},
-      {"v_max_exceeded", replace(b, "v_max_v = 40.0", "v_max_v = 3.0"), "trajectory", "|V_d| <= v_max_v"},
+      {"v_max_exceeded", replace(b, "v_max_v = 40.0", "v_max_v = 3.0"), "trajectory.max_feedforward_share",
+       "|V_d| <= max_feedforward_share x v_max_v", true},
       {"robot_missing", replace(b, "paper-arm.toml", "no-such-arm.toml"), "nominal.robot", "an existing robot file"},
       {"scale_negative", replace(b, "scale = 0.95", "scale = -0.95"), "nominal.scale", "a number in"},
       {"syntax", replace(b, "stride = 4", "stride = = 4"), "", ""},
@@ -177,7 +179,15 @@ TEST_CASE("The CLI exits 2 with one line on stderr for every bad configuration",
     INFO(msg);
     CHECK(msg.rfind(path, 0) == 0);
     CHECK(msg.find(c.key) != std::string::npos);
-    CHECK(std::count(msg.begin(), msg.end(), '\n') == 1);
+    const auto lines = std::count(msg.begin(), msg.end(), '\n');
+    if (!c.per_joint) {
+      CHECK(lines == 1);
+    } else {  // one line per failing joint, each naming the file and the key
+      CHECK(lines >= 1);
+      CHECK(lines <= 3);
+      std::istringstream ls(msg);
+      for (std::string l; std::getline(ls, l);) CHECK(l.rfind(path + ": " + c.key + ": ", 0) == 0);
+    }
   }
   // Usage errors exit 2 as well.
   const int status = std::system((std::string("'") + REPETITA_GAINGEN_EXE + "' --out x.cpp 2>/dev/null").c_str());

@@ -274,11 +274,40 @@ std::string canonical_text(const ControllerConfig& cfg) {
   }
   const Trajectory& t = cfg.trajectory;
   os << "trajectory ";
+  if (t.kind != trajectory::Kind::kCosine) os << trajectory::to_string(t.kind) << ' ';  // cosine: as before kinds existed
   hx(t.period_s);
-  mat(t.offset_rad.transpose());
-  mat(t.amplitude_rad.transpose());
-  mat(t.omega_radps.transpose());
-  mat(t.phase_rad.transpose());
+  switch (t.kind) {
+    case trajectory::Kind::kCosine:
+      mat(t.offset_rad.transpose());
+      mat(t.amplitude_rad.transpose());
+      mat(t.omega_radps.transpose());
+      mat(t.phase_rad.transpose());
+      break;
+    case trajectory::Kind::kFourier:
+      hx(t.fourier.omega_f_radps);
+      os << '\n';
+      for (std::size_t j = 0; j < t.fourier.q0_rad.size(); ++j) {
+        os << "joint ";
+        hx(t.fourier.q0_rad[j]);
+        os << "a ";
+        for (double v : t.fourier.a_radps[j]) hx(v);
+        os << "b ";
+        for (double v : t.fourier.b_radps[j]) hx(v);
+        os << '\n';
+      }
+      break;
+    case trajectory::Kind::kSpline:
+    case trajectory::Kind::kCsv:  // the samples, not the file name, determine the table
+      os << "\nknots ";
+      for (double v : t.spline.knot_t_s()) hx(v);
+      os << '\n';
+      for (const auto& qj : t.spline.knot_q_rad()) {
+        os << "joint ";
+        for (double v : qj) hx(v);
+        os << '\n';
+      }
+      break;
+  }
   os << "sigma ";
   hx(cfg.sigma_s);
   os << "v_max ";

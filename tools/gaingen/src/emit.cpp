@@ -197,6 +197,38 @@ std::string report_json(const GeneratedTable& t) {
                     {"worst_t_s", l.worst_t_s}});
   }
   j["loop_stability"] = loop;
+  // The trajectory's feasibility report (checked before the table was made).
+  {
+    auto finite_or_null = [](double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(); };
+    nlohmann::ordered_json tr;
+    tr["kind"] = trajectory::to_string(t.trajectory.kind);
+    tr["period_s"] = t.trajectory.period_s;
+    tr["max_feedforward_share"] = d.max_feedforward_share;
+    nlohmann::ordered_json joints = nlohmann::ordered_json::array();
+    for (std::size_t i = 0; i < d.trajectory_joints.size(); ++i) {
+      const trajectory::JointReport& r = d.trajectory_joints[i];
+      const model::JointLimits& lim = d.joint_limits[i];
+      const double vd = i < d.max_abs_V_d_joint_v.size() ? d.max_abs_V_d_joint_v[i] : 0.0;
+      nlohmann::ordered_json o;
+      o["joint"] = i + 1;
+      o["q_min_rad"] = r.q_min_rad;
+      o["q_min_t_s"] = r.q_min_t_s;
+      o["q_max_rad"] = r.q_max_rad;
+      o["q_max_t_s"] = r.q_max_t_s;
+      o["qd_max_abs_radps"] = r.qd_max_abs_radps;
+      o["qd_max_t_s"] = r.qd_max_t_s;
+      o["qdd_max_abs_radps2"] = r.qdd_max_abs_radps2;
+      o["limit_q_min_rad"] = finite_or_null(lim.q_min_rad);
+      o["limit_q_max_rad"] = finite_or_null(lim.q_max_rad);
+      o["limit_qd_max_radps"] = finite_or_null(lim.qd_max_radps);
+      o["max_abs_V_d_v"] = vd;
+      o["V_d_share_of_v_max"] = vd / static_cast<double>(h.v_max_v);
+      o["wrap_jump"] = {{"q_rad", r.wrap_jump[0]}, {"qd_radps", r.wrap_jump[1]}, {"qdd_radps2", r.wrap_jump[2]}};
+      joints.push_back(o);
+    }
+    tr["joints"] = joints;
+    j["trajectory"] = tr;
+  }
   j["config_hash"] = h.config_hash;
   j["data_crc32"] = h.data_crc32;
   return j.dump(2) + "\n";
@@ -209,6 +241,10 @@ std::string dump_csv(const GeneratedTable& t) {
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < 2 * n; ++j) os << ",K" << i << j;
   for (int j = 0; j < n; ++j) os << ",V_d" << j << "_v";
+  // The sampled trajectory, so that it can be checked against its definition.
+  for (int j = 0; j < n; ++j) os << ",q_d" << j << "_rad";
+  for (int j = 0; j < n; ++j) os << ",qd_d" << j << "_radps";
+  for (int j = 0; j < n; ++j) os << ",qdd_d" << j << "_radps2";
   os << '\n';
   char buf[40];
   auto put = [&](double v) {
@@ -222,6 +258,9 @@ std::string dump_csv(const GeneratedTable& t) {
     for (int i = 0; i < n; ++i)
       for (int j = 0; j < 2 * n; ++j) put(s.K(i, j));
     for (int j = 0; j < n; ++j) put(s.V_d_v(j));
+    for (int j = 0; j < n; ++j) put(s.q_d(j));
+    for (int j = 0; j < n; ++j) put(s.qd_d(j));
+    for (int j = 0; j < n; ++j) put(s.qdd_d(j));
     os << '\n';
   }
   return os.str();

@@ -97,7 +97,17 @@ LawVariant law_variant(const ControllerConfig& cfg, const std::vector<StepDetail
   return p;
 }
 
+// what() of a FeasibilityError: its first line, and how many more follow.
+std::string feasibility_what(const std::vector<std::string>& lines) {
+  if (lines.empty()) return "trajectory: infeasible";
+  return lines.size() == 1 ? lines.front()
+                           : lines.front() + " (and " + std::to_string(lines.size() - 1) + " more feasibility failures)";
+}
+
 }  // namespace
+
+FeasibilityError::FeasibilityError(std::vector<std::string> lines)
+    : ConfigError(feasibility_what(lines)), lines_(std::move(lines)) {}
 
 const LoopStability* find_loop_check(const Diagnostics& d, double inductance_scale) {
   for (const LoopStability& l : d.loop)
@@ -154,9 +164,8 @@ GeneratedTable generate(const ControllerConfig& cfg, const std::vector<double>& 
 
   // Linearised error dynamics and feed-forward along q_d, nominal model throughout
   // (docs/design.md §2.10): A(t), B(t) of (15), discretised by (16); V_d of (10).
-  double worst_excess = 0.0;
-  int worst_k = -1;
-  int worst_joint = 0;
+  std::vector<double> vd_peak(kJoints, 0.0);  // max_k |V_d,j| (inf if not finite)
+  std::vector<int> vd_peak_k(kJoints, 0);
   for (int k = 0; k < n; ++k) {
     StepDetail& s = out.full[static_cast<std::size_t>(k)];
     s.t_s = k * sigma;
@@ -166,13 +175,13 @@ GeneratedTable generate(const ControllerConfig& cfg, const std::vector<double>& 
     s.Mh = model::M(cfg.nominal, s.q_d);
     s.Nh = model::N(cfg.nominal, s.q_d, s.qd_d);
     s.V_d_v = s.Mh * s.qdd_d + s.Nh * s.qd_d + model::W(cfg.nominal, s.q_d);
-    for (int j = 0; j < 3; ++j) {
-      double excess = std::abs(s.V_d_v(j)) - cfg.v_max_v;
-      if (std::isnan(excess)) excess = std::numeric_limits<double>::infinity();
-      if (excess > worst_excess) {
-        worst_excess = excess;
-        worst_k = k;
-        worst_joint = j;
+    for (int j = 0; j < kJoints; ++j) {
+      double v = std::abs(s.V_d_v(j));
+      if (std::isnan(v)) v = std::numeric_limits<double>::infinity();
+      const auto uj = static_cast<std::size_t>(j);
+      if (v > vd_peak[uj]) {
+        vd_peak[uj] = v;
+        vd_peak_k[uj] = k;
       }
     }
     const Mat3 Minv = s.Mh.llt().solve(Mat3::Identity());  // M is symmetric positive definite
@@ -184,12 +193,28 @@ GeneratedTable generate(const ControllerConfig& cfg, const std::vector<double>& 
     A[static_cast<std::size_t>(k)] = s.A;
     B[static_cast<std::size_t>(k)] = s.B;
   }
-  if (worst_k >= 0) {
-    const StepDetail& s = out.full[static_cast<std::size_t>(worst_k)];
-    throw ConfigError(cfg.file + ": trajectory: expected a trajectory the motors can follow, |V_d| <= v_max_v = " +
-                      num(cfg.v_max_v) + " V (eq. 10, nominal model), got V_d = " + num(s.V_d_v(worst_joint)) +
-                      " V on joint " + std::to_string(worst_joint + 1) + " at t = " + num(s.t_s) + " s (the worst step)");
+  // Feasibility before any gain is computed: joint limits and the wrap (trajectory
+  // library), then the feed-forward's share of the voltage range, so that feedback
+  // keeps the rest (V = V_d + feedback, eq. 18).
+  const trajectory::FeasibilityReport feas = trajectory::check_feasibility(cfg.trajectory, sigma, cfg.nominal.limits, cfg.file);
+  std::vector<std::string> failures = feas.failures;
+  const double share = cfg.trajectory.max_feedforward_share;
+  const double vd_bound = share * cfg.v_max_v;
+  for (int j = 0; j < kJoints; ++j) {
+    const auto uj = static_cast<std::size_t>(j);
+    if (!(vd_peak[uj] <= vd_bound)) {
+      const StepDetail& s = out.full[static_cast<std::size_t>(vd_peak_k[uj])];
+      failures.push_back(cfg.file + ": trajectory.max_feedforward_share: expected |V_d| <= max_feedforward_share x v_max_v = " +
+                         num(share) + " x " + num(cfg.v_max_v) + " = " + num(vd_bound) + " V (eq. 10, nominal model) on joint " +
+                         std::to_string(j + 1) + ", got V_d = " + num(s.V_d_v(j)) + " V (" + num(100.0 * vd_peak[uj] / cfg.v_max_v) +
+                         " % of v_max_v) at t = " + num(s.t_s) + " s (the worst step)");
+    }
   }
+  if (!failures.empty()) throw FeasibilityError(std::move(failures));
+  out.diag.trajectory_joints = feas.joints;
+  out.diag.joint_limits = cfg.nominal.limits;
+  out.diag.max_abs_V_d_joint_v = vd_peak;
+  out.diag.max_feedforward_share = share;
 
   const RiccatiResult ric = cfg.riccati == Riccati::kPaperForward
                                 ? paper_forward(A, B, cfg.Q, cfg.R, cfg.periodicity_tol, cfg.max_periods)

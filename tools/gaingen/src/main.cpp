@@ -63,7 +63,8 @@ int main(int argc, char** argv) {
   app.add_option("--header", header_path, "header declaring the table symbol (repetita/tables/<symbol>.hpp)");
   app.add_option("--symbol", symbol, "C++ name of the table in namespace repetita::tables (default: from the file name)");
   app.add_option("--report", report_path, "JSON report to write");
-  app.add_option("--dump-csv", csv_path, "CSV to write: one row per step k with t, K_k (18, row-major), V_d,k (3)");
+  app.add_option("--dump-csv", csv_path,
+                 "CSV to write: one row per step k with t, K_k (18, row-major), V_d,k (3), q_d, qd_d, qdd_d (3 each)");
   app.add_option("--depfile", depfile_path, "Makefile-style dependency file (outputs: config, robot file)");
   std::vector<double> scales{0.0, 0.5, 1.0, 2.0};
   app.add_option("--check-inductance-scales", scales,
@@ -110,6 +111,7 @@ int main(int argc, char** argv) {
     repetita::cli::Outputs outputs("repetita-gaingen");
     outputs.input("--config", config_path);
     outputs.input("the robot file of --config", cfg.robot_file);
+    if (!cfg.trajectory.csv_file.empty()) outputs.input("the trajectory CSV of --config", cfg.trajectory.csv_file);
     const std::string out_tmp = outputs.add("--out", out_path);
     auto optional_output = [&](const char* option, const std::string& path) {
       return path.empty() ? std::string() : outputs.add(option, path);
@@ -133,7 +135,9 @@ int main(int argc, char** argv) {
     if (!depfile_path.empty()) {
       namespace fs = std::filesystem;
       std::string d = depfile_escape(fs::absolute(out_path).lexically_normal().string()) + ":";
-      for (const std::string& in : {config_path, cfg.robot_file}) {
+      std::vector<std::string> inputs{config_path, cfg.robot_file};
+      if (!cfg.trajectory.csv_file.empty()) inputs.push_back(cfg.trajectory.csv_file);  // kind = "csv"
+      for (const std::string& in : inputs) {
         d += " " + depfile_escape(fs::absolute(in).lexically_normal().string());
       }
       write_file(depfile_tmp, d + "\n");
@@ -141,6 +145,9 @@ int main(int argc, char** argv) {
     outputs.commit();
   } catch (const repetita::cli::UsageError& e) {
     std::cerr << e.what() << "\n";
+    return 2;
+  } catch (const repetita::gaingen::FeasibilityError& e) {
+    for (const std::string& line : e.lines()) std::cerr << line << "\n";  // one line per failed check
     return 2;
   } catch (const repetita::config::ConfigError& e) {
     std::cerr << e.what() << "\n";

@@ -7,6 +7,7 @@
 #include "repetita/firmware/table.hpp"
 #include "repetita/gaingen/config.hpp"
 
+#include <array>
 #include <cstddef>
 #include <string>
 #include <vector>
@@ -53,6 +54,12 @@ struct Diagnostics {
   double max_rel_interp_error_V_d = 0.0;
   double max_abs_V_d_v = 0.0;             // max over k, joints of |V_d|
   std::vector<LoopStability> loop;        // per true inductance, see LoopStability
+  // Feasibility of the trajectory (checked before the table is made): per joint its
+  // range, speed, wrap continuity, and the peak |V_d| as a share of v_max_v.
+  std::vector<trajectory::JointReport> trajectory_joints;
+  std::array<model::JointLimits, kJoints> joint_limits{};  // the robot file's (infinite: none)
+  std::vector<double> max_abs_V_d_joint_v;  // per joint
+  double max_feedforward_share = 0.0;     // the configured bound on max |V_d| / v_max_v
   double generation_s = 0.0;              // wall time of generate()
 };
 
@@ -71,9 +78,23 @@ struct GeneratedTable {
   GainTable view() const { return {&header, steps.data(), name.c_str()}; }
 };
 
-// Builds the table. Throws ConfigError on bad input, including (key "trajectory") a
-// V_d beyond +-v_max_v at some t and joint, and (key "lqr.max_periods") a recursion
-// that does not become periodic within max_periods.
+// Every failed feasibility check of one trajectory (generate()), one line each, each
+// naming the file, the joint, the time and the quantity. what() is the first line and
+// how many more there are; the CLI prints every line.
+class FeasibilityError : public ConfigError {
+ public:
+  explicit FeasibilityError(std::vector<std::string> lines);
+  const std::vector<std::string>& lines() const { return lines_; }
+
+ private:
+  std::vector<std::string> lines_;
+};
+
+// Builds the table. Throws ConfigError on bad input, FeasibilityError (a ConfigError)
+// when the trajectory leaves the robot file's joint limits, is not continuous at the
+// wrap, or needs |V_d| > trajectory.max_feedforward_share v_max_v (eq. 10, nominal
+// model) at some t and joint, all checked before the Riccati recursion; and (key
+// "lqr.max_periods") a recursion that does not become periodic within max_periods.
 // `check_inductance_scales`: the true L_a / nominal L_a at which the loop-stability
 // check runs (stability.hpp; 0 = inductance neglected).
 GeneratedTable generate(const ControllerConfig& cfg,
