@@ -12,3 +12,9 @@ foreach(_table real-95 real-95-delay real-70 real-70-delay)
   string(REPLACE "-" "_" _symbol ${_table})
   repetita_add_gain_table(NAME ${_symbol} CONFIG ${CMAKE_CURRENT_SOURCE_DIR}/${_table}.toml)
 endforeach()
+# User-written periodic trajectories (issue 14, docs/trajectories.md) on the paper arm:
+# a pick-and-place cycle (periodic spline through waypoints) and a Fourier excitation.
+# Generating them at build time runs the feasibility checks (joint limits, |V_d| share,
+# wrap continuity) on every build.
+repetita_add_gain_table(NAME paper_95_pick_place CONFIG ${CMAKE_CURRENT_SOURCE_DIR}/paper-95-pick-place.toml)
+repetita_add_gain_table(NAME paper_95_fourier CONFIG ${CMAKE_CURRENT_SOURCE_DIR}/paper-95-fourier.toml)

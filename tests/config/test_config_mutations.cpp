@@ -73,6 +73,11 @@ const Accepted kAccepted[] = {
     {Kind::kController, "trajectory.omega_radps", "element[*]-negative", "cos is even: the same trajectory"},
     {Kind::kController, "trajectory.omega_radps", "element[*]-zero", "a constant reference repeats every period"},
     {Kind::kController, "lqr.Q_diag", "element[*]-zero", "Q need only be positive semi-definite (eq. 34)"},
+    // user-written trajectories (gains/paper-95-fourier.toml, gains/paper-95-pick-place.toml)
+    {Kind::kController, "trajectory.omega_f_radps", "removed", "documented default 2 pi / period_s"},
+    {Kind::kController, "trajectory.q0_rad", "element[*]-*", "any offset (the robot file has no joint limits)"},
+    {Kind::kController, "trajectory.waypoint", "shorter", "any count >= 3: the last waypoint dropped is still a cycle"},
+    {Kind::kController, "trajectory.waypoint[*].q_rad", "element[*]-*", "any joint angle (the robot file has no joint limits)"},
     {Kind::kController, "estimator", "removed", "documented default: the paper's law (estimator = paper, no lag, no delay)"},
     {Kind::kController, "estimator.actuation_delay_steps", "zero", "0 = the drive applies commands at once"},
     // scenarios (gains/sim*.toml, gains/real-sim*.toml)
@@ -353,6 +358,9 @@ std::string reported_key(const std::string& msg, const std::string& file) {
 
 bool names_key(const std::string& reported, const std::string& key) {
   if (reported == key) return true;
+  // A mutation of an array of tables ([[trajectory.waypoint]] longer: a duplicate last
+  // waypoint) may be reported at the element it made wrong ("trajectory.waypoint[8].t_s").
+  if (reported.rfind(key + "[", 0) == 0) return true;
   const auto alias = kReportedAs.find(key);
   return alias != kReportedAs.end() && reported == alias->second;
 }

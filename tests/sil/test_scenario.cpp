@@ -52,10 +52,12 @@ TEST_CASE("scenario: every shipped scenario loads", "[scenario]") {
     INFO(name);
     const auto sc = repetita::scenario::load_scenario(e.path().string());
     CHECK(sc.name == e.path().stem().string());
-    CHECK(sc.duration_s == 40.0);
+    // Two periods: 40 s of the paper's cos(0.1 pi t); the user trajectories' own (issue 14).
+    const double two_periods = name == "sim-pick-place.toml" ? 24.0 : name == "sim-fourier.toml" ? 20.0 : 40.0;
+    CHECK(sc.duration_s == two_periods);
     ++n;
   }
-  CHECK(n == 26);  // the paper's 6 and the 20 realistic ones (issue 8)
+  CHECK(n == 28);  // the paper's 6, the 20 realistic ones (issue 8), 2 user trajectories (issue 14)
   const auto s1 = repetita::scenario::load_scenario(kGains + "sim1.toml");
   CHECK_FALSE(s1.start_on_trajectory);
   CHECK(s1.q0_rad == Eigen::Vector3d(0.0, 0.5, 2.0));
