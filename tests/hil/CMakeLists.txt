@@ -52,6 +52,7 @@ set_tests_properties(hil.runner_numbers PROPERTIES LABELS "unit" TIMEOUT 120)
 add_executable(test_hil_nodes test_nodes.cpp)
 target_link_libraries(test_hil_nodes PRIVATE repetita_robot_sim repetita_sil_codec repetita_ctrl_board
   repetita_firmware repetita_firmware_testing repetita_catch_main)
-target_compile_definitions(test_hil_nodes PRIVATE REPETITA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(test_hil_nodes PRIVATE REPETITA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  REPETITA_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/tmp")
 repetita_warnings(test_hil_nodes)
 catch_discover_tests(test_hil_nodes TEST_PREFIX "hil_nodes." PROPERTIES LABELS "unit;sil")

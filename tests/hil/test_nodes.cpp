@@ -14,6 +14,9 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <filesystem>
+#include <sstream>
+#include <fstream>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -281,6 +284,52 @@ TEST_CASE("drive id collision: a frame with our drive's id from another node tur
   const auto run = r.sim.finish();
   CHECK(run.trace.back().V_v[1] == 0.0);
   CHECK(run.trace.back().V_v[0] == 5.0);
+}
+
+TEST_CASE("drive position limits: a joint outside the robot file's limits plus the margin turns its drive off") {
+  // The paper arm with limits on joint 2: q_d(0) of sim2 is 1 rad on every joint.
+  std::string arm;
+  {
+    std::ifstream f(std::string(REPETITA_SOURCE_DIR) + "/gains/robot/paper-arm.toml");
+    std::stringstream ss;
+    ss << f.rdbuf();
+    arm = ss.str();
+  }
+  const std::string second = "dh = { d_m = 0.0, a_m = 0.76, alpha_rad = 0.0 }";
+  const auto at = arm.find(second);
+  REQUIRE(at != std::string::npos);
+  const std::string dir = std::string(REPETITA_TEST_TMP_DIR);
+  std::filesystem::create_directories(dir);
+  auto with_limit = [&](const std::string& limit) {
+    std::string text = arm;
+    text.insert(at + second.size(), "\n" + limit);
+    const std::string path = dir + "/limited-arm.toml";
+    std::ofstream(path) << text;
+    repetita::scenario::Scenario sc = fixture().sc;
+    sc.true_robot = path;
+    return sc;
+  };
+  rs::Options opt;
+  opt.watchdog_s = 10.0;
+  opt.position_margin_rad = 0.05;
+  for (const auto& [limit, trips] : std::vector<std::pair<std::string, bool>>{
+           {"q_max_rad = 0.94", true}, {"q_max_rad = 0.96", false}, {"q_min_rad = 1.06", true}}) {
+    INFO(limit);
+    const repetita::scenario::Scenario sc = with_limit(limit);
+    std::vector<hal::CanFrame> out;
+    rs::RobotSim sim(sc, fixture().info, opt, [&](const hal::CanFrame& f) {
+      out.push_back(f);
+      return hal::Status::kOk;
+    });
+    sim.start(0);
+    sim.on_frame(frame_of(can::NmtCommand{can::NmtCommandSpecifier::kStart, 0}), 0);
+    sim.on_frame(frame_of(can::Sync{1}), 1'000'000);
+    CHECK(sim.counters().position_limit_trips == (trips ? 1u : 0u));
+    CHECK(count_id(out, can::feedback_id(2)) == (trips ? 0 : 1));  // off: no feedback
+    CHECK(count_id(out, can::feedback_id(1)) == 1);
+    CHECK((emcy_codes(out, 2) == std::vector<std::uint16_t>{can::kEmcyPositionLimit}) == trips);
+    CHECK(went_preoperational(out, 2) == trips);
+  }
 }
 
 TEST_CASE("drive missed commands: up to max_missed_commands SYNC periods hold the last command, one more trips") {

@@ -67,6 +67,9 @@ int main(int argc, char** argv) {
   app.add_option("--max-missed-commands", opt.max_missed_commands,
                  "SYNC periods in a row without a command that a drive bridges with the last one (-1 = not counted)")
       ->check(CLI::Range(-1, 1000))->capture_default_str();
+  app.add_option("--position-margin-rad", opt.position_margin_rad,
+                 "a joint this far outside the true robot file's limits turns its drive off (EMCY 0xFF10)")
+      ->check(repetita::cli::finite_non_negative(10.0))->capture_default_str();
   app.add_option("--idle-exit-s", opt.idle_exit_s, "exit when every drive is off and no SYNC came for this long")
       ->check(repetita::cli::finite_positive(repetita::cli::kMaxWaitS))->capture_default_str();
   app.add_option("--time-scale", opt.time_scale, "real time: wall seconds per plant second (as repetita-ctrl)")
@@ -178,7 +181,7 @@ int main(int argc, char** argv) {
                    {"other_frames", c.other_frames}, {"feedback_encode_failed", c.feedback_encode_failed},
                    {"send_failed", c.send_failed}, {"injected", c.injected}, {"controller_emcy", c.controller_emcy},
                    {"commands_over_limit", c.commands_over_limit}, {"commands_missed", c.commands_missed},
-                   {"id_collisions", c.id_collisions}};
+                   {"id_collisions", c.id_collisions}, {"position_limit_trips", c.position_limit_trips}};
     j["watchdog_trips"] = c.watchdog_trips;
     j["heartbeat_losses"] = c.heartbeat_losses;
     j["voltage_limit_v"] = opt.voltage_limit_v;

@@ -69,6 +69,7 @@ struct RobotSim::Impl {
       qd_d.push_back(ctl.trajectory.qd(t_s));
     }
     const model::RobotParams truth = model::load_robot(sc.true_robot).nominal(sc.true_scale);
+    limits = truth.limits;
     const Vec3 q0 = sc.start_on_trajectory ? q_d.front() : sc.q0_rad;
     const Vec3 qd0 = sc.start_on_trajectory ? qd_d.front() : sc.qd0_radps;
     plant = std::make_unique<sim::Plant>(truth, sc.plant, q0, qd0);
@@ -158,6 +159,7 @@ struct RobotSim::Impl {
     const bool inject = opt.inject_every > 0 && k % opt.inject_every == 0;
     for (int j = 0; j < 3; ++j) {
       count_missed_command(j, steps, now_ns);
+      check_position_limit(j, m.q_rad[j], now_ns);
       drive(j).got_command = false;
       drive(j).expects_command = drive(j).state == can::NmtState::kOperational;
       if (drive(j).state != can::NmtState::kOperational) continue;
@@ -207,6 +209,22 @@ struct RobotSim::Impl {
     if (opt.max_missed_commands < 0 || d.missed_commands <= opt.max_missed_commands) return;
     trip(j, now_ns, "no command for " + std::to_string(d.missed_commands) + " SYNC periods",
          static_cast<std::uint32_t>(d.missed_commands));
+  }
+
+  // The drive's own joint limits (the robot file's, widened by the margin): a joint
+  // outside them is never driven further, whatever the controller commands.
+  void check_position_limit(int j, double q_rad, std::uint64_t now_ns) {
+    if (drive(j).state != can::NmtState::kOperational) return;
+    const model::JointLimits& l = limits[static_cast<std::size_t>(j)];
+    if (q_rad >= l.q_min_rad - opt.position_margin_rad && q_rad <= l.q_max_rad + opt.position_margin_rad) return;
+    ++c.position_limit_trips;
+    emcy(j, can::kEmcyPositionLimit, can::kErrRegGeneric, 0);
+    turn_off(j);
+    char buf[128];
+    std::snprintf(buf, sizeof buf, "drive %u: joint at %.4f rad, outside [%.4f, %.4f] rad + %.3f rad margin -> 0 V",
+                  can::drive_node(static_cast<std::uint8_t>(j)), q_rad, l.q_min_rad, l.q_max_rad,
+                  opt.position_margin_rad);
+    log(now_ns, buf);
   }
 
   // The watchdog's action: 0 V at once, EMCY 0x8250 once, pre-operational (CiA 301
@@ -495,6 +513,7 @@ struct RobotSim::Impl {
   int stride = 1;
   std::vector<Vec3> q_d, qd_d;
   std::unique_ptr<sim::Plant> plant;
+  std::array<model::JointLimits, model::kJoints> limits{};
   sim::MeasurementModel meas;
   sim::DisturbanceGenerator dist;
 

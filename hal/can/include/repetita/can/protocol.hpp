@@ -110,6 +110,8 @@ inline constexpr std::uint16_t kEmcyRpdoTimeout = 0x8250;    // RPDO timeout (wa
 inline constexpr std::uint16_t kEmcySoftware = 0x6000;       // controller internal fault
 inline constexpr std::uint16_t kEmcyReferenceLimit = 0x8612; // CiA 402 reference limit: a
                                                              // command beyond the drive's limit
+inline constexpr std::uint16_t kEmcyPositionLimit = 0xFF10;  // manufacturer-specific: a joint
+                                                             // outside its limits (robot file)
 inline constexpr std::uint8_t kErrRegGeneric = 0x01;
 inline constexpr std::uint8_t kErrRegVoltage = 0x04;
 inline constexpr std::uint8_t kErrRegCommunication = 0x10;

@@ -23,6 +23,8 @@
 //   - node-id collision: a feedback, heartbeat or EMCY frame with one of our drives' ids
 //     that we did not send (a second robot or drive with the same ids on the bus) ->
 //     that drive 0 V, EMCY 0x8150, pre-operational;
+//   - position limits: a joint sampled outside the true robot file's q_min_rad /
+//     q_max_rad widened by `position_margin_rad` -> 0 V, EMCY 0xFF10, pre-operational;
 //   - heartbeat every `heartbeat_s`; NMT start/stop/pre-op honoured.
 // Plant time: the plant advances at each SYNC by the period that just ended, with
 // the voltage held during it (lockstep: exactly sigma per SYNC step and the command
@@ -49,6 +51,7 @@ struct Options {
   double time_scale = 1.0;     // real time: wall seconds per plant second
   double watchdog_s = 0.1;     // no valid command for this long -> 0 V (per drive)
   int max_missed_commands = 3; // SYNC periods without a command bridged; -1 = not counted
+  double position_margin_rad = 0.05;  // beyond the robot file's joint limits before a trip
   double heartbeat_s = 0.1;    // heartbeat period
   double voltage_limit_v = 40.0;        // the drive's voltage limit (the paper's motors: 40 V)
   double heartbeat_consumer_s = 1.0;    // controller heartbeat timeout; 0 = not watched
@@ -86,6 +89,7 @@ struct Counters {
   std::uint64_t commands_over_limit = 0;   // clamped to +-voltage_limit_v
   std::uint64_t heartbeat_losses = 0;      // drives turned off by the heartbeat consumer
   std::uint64_t id_collisions = 0;         // frames with our drives' ids we did not send
+  std::uint64_t position_limit_trips = 0;  // drives turned off outside their joint limits
 };
 
 // What the drives know of the controller: the trajectory q_d, qd_d (sampled at
