@@ -173,7 +173,7 @@ bool Controller<N>::set_supervision(const Supervision<N>& v) {
 
 // CiA 402 following-error window on the tick's e = q_d - q.
 template <int N>
-REPETITA_FW_INLINE bool Controller<N>::following_error_exceeded(const Command<N>& c) {
+REPETITA_FW_COLD bool Controller<N>::following_error_exceeded(const Command<N>& c) {
   bool exceeded = false;
   for (int j = 0; j < N; ++j) {
     if (std::fabs(c.e_rad[j]) > supervision_.following_error_rad) {
@@ -240,7 +240,7 @@ REPETITA_FW_INLINE std::uint32_t Controller<N>::sample_faults(const Measurement<
 // max_predicted_ticks, or nothing can be predicted from (no previous tick, or a law that
 // needs the measured current, which a lost frame did not bring either).
 template <int N>
-bool Controller<N>::may_predict(std::uint32_t missing) {
+REPETITA_FW_COLD bool Controller<N>::may_predict(std::uint32_t missing) {
   if (missing == 0u) {
     if (predicting_) {
       for (std::uint32_t& n : predicted_in_a_row_) n = 0u;
@@ -262,7 +262,7 @@ template <int N>
 Command<N> Controller<N>::tick(const Measurement<N>& m, float measured_period_s) {
   if (faults_ != kFaultNone) return safe_command();
   const std::uint32_t missing = m.missing_joints & ((1u << N) - 1u);
-  if (!may_predict(missing)) {
+  if ((missing != 0u || predicting_) && !may_predict(missing)) {
     enter_safe_state(kFaultFeedbackMissing);
     return safe_command();
   }
@@ -271,10 +271,10 @@ Command<N> Controller<N>::tick(const Measurement<N>& m, float measured_period_s)
     enter_safe_state(bad);
     return safe_command();
   }
-  const Command<N> c = (this->*law_)(m, missing);
+  Command<N> c = (this->*law_)(m, missing);  // one object returned on every path (NRVO)
   if (supervision_.following_error_rad > 0.f && c.faults == kFaultNone && following_error_exceeded(c)) {
     enter_safe_state(kFaultFollowingError);
-    return safe_command();
+    c = safe_command();
   }
   return c;
 }
@@ -339,9 +339,11 @@ Command<N> Controller<N>::law(const Measurement<N>& m, std::uint32_t predicted) 
   // The joint velocity as the estimate sees it, and the armature current now.
   float qd_now[N];
   for (int j = 0; j < N; ++j)
-    qd_now[j] = (D == DisturbanceEstimator::kObserver || (predicted & (1u << j)) != 0u)
-                    ? now.qd_d_radps[j] - x_fb[N + j]
-                    : m.qd_radps[j];
+    qd_now[j] = (D == DisturbanceEstimator::kObserver) ? now.qd_d_radps[j] - x_fb[N + j] : m.qd_radps[j];
+  if (predicted != 0u) {  // a predicted joint's velocity is the prediction's
+    for (int j = 0; j < N; ++j)
+      if ((predicted & (1u << j)) != 0u) qd_now[j] = now.qd_d_radps[j] - x_fb[N + j];
+  }
   float i_now[N];
   s_.current_lag.template current_now<L>(m, s_.inputs.template acted_voltage<kLateDrive>(), qd_now, i_now);
 

@@ -46,7 +46,7 @@ REPETITA_FW_INLINE void DisturbanceEstimate<N>::update(const float (&x)[kStates]
 
 template <int N>
 template <DisturbanceEstimator E>
-REPETITA_FW_INLINE void DisturbanceEstimate<N>::predict(std::uint32_t joints, const TableStep<N>& before,
+REPETITA_FW_COLD void DisturbanceEstimate<N>::predict(std::uint32_t joints, const TableStep<N>& before,
                                                         const float (&acted)[N], float sigma_s,
                                                         float (&x)[kStates]) const {
   using T = EigenTypes<N>;

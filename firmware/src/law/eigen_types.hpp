@@ -9,6 +9,9 @@
 // The tick's components are small and called once per tick: inline them into the law
 // (GCC and Clang otherwise keep the larger ones out of line, ~10 % more instructions).
 #define REPETITA_FW_INLINE __attribute__((always_inline)) inline
+// A path the loop rarely takes (a lost reading): kept out of the law's hot code, so its
+// registers and size do not cost the common tick.
+#define REPETITA_FW_COLD __attribute__((noinline, cold))
 
 namespace repetita::fw {
 

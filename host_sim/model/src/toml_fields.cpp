@@ -90,6 +90,18 @@ const toml::node& Fields::node(std::string_view key) const {
   return *n;
 }
 
+// An integer or float element as a double; false for anything else.
+static bool number_of(const toml::node& e, double& v) {
+  if (auto x = e.value_exact<int64_t>()) {
+    v = static_cast<double>(*x);
+  } else if (auto f = e.value_exact<double>()) {
+    v = *f;
+  } else {
+    return false;
+  }
+  return true;
+}
+
 static std::string number_text(double v) {
   std::ostringstream os;
   os.precision(17);
@@ -170,13 +182,7 @@ std::vector<double> Fields::numbers(std::string_view key, std::size_t n) const {
   for (std::size_t i = 0; i < n; ++i) {
     const toml::node& e = *arr->get(i);
     double v = 0.0;
-    if (auto x = e.value_exact<int64_t>()) {
-      v = static_cast<double>(*x);
-    } else if (auto f = e.value_exact<double>()) {
-      v = *f;
-    } else {
-      fail(key, expected, describe(e) + " at index " + std::to_string(i));
-    }
+    if (!number_of(e, v)) fail(key, expected, describe(e) + " at index " + std::to_string(i));
     if (!std::isfinite(v)) fail(key, expected + " (finite)", number_text(v) + " at index " + std::to_string(i));
     out.push_back(v);
   }
@@ -237,11 +243,7 @@ std::vector<std::vector<double>> Fields::number_rows(std::string_view key, std::
     for (std::size_t i = 0; i < row->size(); ++i) {
       const toml::node& e = *row->get(i);
       double v = 0.0;
-      if (auto x = e.value_exact<int64_t>()) {
-        v = static_cast<double>(*x);
-      } else if (auto f = e.value_exact<double>()) {
-        v = *f;
-      } else {
+      if (!number_of(e, v)) {
         fail(key, expected, describe(e) + " at [" + std::to_string(r) + "][" + std::to_string(i) + "]");
       }
       if (!std::isfinite(v)) {
