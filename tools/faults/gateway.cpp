@@ -9,7 +9,9 @@
 // delay S (every frame forwarded S seconds late, order kept); duplicate N (every N-th
 // forwarded frame per direction sent twice); babble R (a node floods the controller's
 // bus with unknown-id frames 0x7E5, R per second, not forwarded); error R (R error frames per second
-// on the controller's bus). Stops on SIGTERM/SIGINT and writes the statistics as JSON
+// on the controller's bus); burst N (once, 0.3 s into the run: the next N feedback frames
+// of drive 1 dropped in a row, the lost-reading limit's test). Stops on SIGTERM/SIGINT and
+// writes the statistics as JSON
 // (per direction: received, forwarded, dropped, dropped_id_XXX, delayed, duplicated...).
 //
 // Why a gateway rather than tc netem: the qdisc sees vcan traffic only with vcan's
@@ -109,8 +111,8 @@ int main(int argc, char** argv) {
   unsigned seed = 1;
   app.add_option("--ctrl", ctrl_if, "the controller's interface")->capture_default_str();
   app.add_option("--plant", plant_if, "the plant's interface")->capture_default_str();
-  app.add_option("--fault", fault, "none | loss | delay | duplicate | babble | error")
-      ->check(CLI::IsMember({"none", "loss", "delay", "duplicate", "babble", "error"}))->capture_default_str();
+  app.add_option("--fault", fault, "none | loss | delay | duplicate | babble | error | burst")
+      ->check(CLI::IsMember({"none", "loss", "delay", "duplicate", "babble", "error", "burst"}))->capture_default_str();
   app.add_option("--param", param, "loss: probability; delay: seconds; duplicate: every N-th; babble/error: frames/s")
       ->check(repetita::cli::finite_non_negative(1e6))->capture_default_str();
   app.add_option("--seed", seed, "loss: random seed")->capture_default_str();
@@ -127,7 +129,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "repetita-fault-gateway: --param: expected a probability in [0, 1] for loss, got %g\n", param);
     return 2;
   }
-  if ((fault == "duplicate" || fault == "babble" || fault == "error") && param < 1.0) {
+  if ((fault == "duplicate" || fault == "babble" || fault == "error" || fault == "burst") && param < 1.0) {
     std::fprintf(stderr, "repetita-fault-gateway: --param: expected >= 1 for %s, got %g\n", fault.c_str(), param);
     return 2;
   }
@@ -155,6 +157,8 @@ int main(int argc, char** argv) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
   const bool flood = fault == "babble" || fault == "error";
+  constexpr long long kBurstAfter = 300;  // drive 1 feedback frames before the burst
+  long long burst_seen = 0;
   const std::uint64_t flood_period_ns = flood ? static_cast<std::uint64_t>(1e9 / param) : 0;
   const std::uint64_t delay_ns = fault == "delay" ? static_cast<std::uint64_t>(param * 1e9) : 0;
   std::uint64_t next_flood = now_ns();
@@ -224,7 +228,10 @@ int main(int argc, char** argv) {
           flooding = true;
           next_flood = t;
         }
-        if (fault == "loss" && uniform(rng) < param) {
+        // burst: drive 1's feedback (0x181) from the plant, 300 frames (0.3 s) in
+        const bool burst_frame = fault == "burst" && i == 1 && (f.can_id & CAN_SFF_MASK) == 0x181u &&
+                                 ++burst_seen > kBurstAfter && burst_seen <= kBurstAfter + static_cast<long long>(param);
+        if ((fault == "loss" && uniform(rng) < param) || burst_frame) {
           d.add("dropped");
           d.add(id_key("dropped", f.can_id));
           continue;
