@@ -68,7 +68,7 @@ struct BoardOptions {
   // Off in lockstep: a clock read is a ~70 us syscall in a User-Mode Linux guest.
   bool measure_times = true;
   // Feedback plausibility: a joint's position may move at most this fast (rad/s, plant
-  // time) between ticks, plus one encoder count's worth of margin; 0 = not checked.
+  // time) between ticks, plus two encoder counts of margin; 0 = not checked.
   // The paper arm reaches 0.3 rad/s; 20 rad/s is far beyond any arm of this class.
   double max_joint_speed_radps = 20.0;
 };
