@@ -28,3 +28,6 @@ if(NOT REPETITA_SANITIZE)
   repetita_warnings(test_sil_puma)
   catch_discover_tests(test_sil_puma)
 endif()
+
+# tools/sil-diff, the before/after check of a change of numerics (issue 17).
+add_test(NAME sil.diff_tool COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/sil_diff_test.py)

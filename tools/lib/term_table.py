@@ -18,6 +18,17 @@ def cells(line):
     return [re.sub(r"\*\*|`", "", p.strip().replace("\\|", "|")) for p in parts]
 
 
+def render(rows):
+    """rows[0] is the header: the table as aligned text, a rule under the header."""
+    width = [max(len(r[c]) for r in rows) for c in range(len(rows[0]))]
+    out = []
+    for n, r in enumerate(rows):
+        out.append("  ".join(v.ljust(w) for v, w in zip(r, width)).rstrip())
+        if n == 0:
+            out.append("  ".join("-" * w for w in width))
+    return "\n".join(out)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("file")
@@ -43,11 +54,7 @@ def main():
         rows.append(cells(line))
     keep = [i for i, name in enumerate(rows[0]) if name not in a.drop]
     rows = [[r[i] if i < len(r) else "" for i in keep] for r in rows]
-    width = [max(len(r[c]) for r in rows) for c in range(len(keep))]
-    for n, r in enumerate(rows):
-        print("  ".join(v.ljust(w) for v, w in zip(r, width)).rstrip())
-        if n == 0:
-            print("  ".join("-" * w for w in width))
+    print(render(rows))
     return 0
 
 
