@@ -19,6 +19,20 @@ endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
+# The joint counts the host tools are built for, read from their one definition
+# (REPETITA_HOST_JOINT_COUNTS in arm.hpp): the core's library for the tools holds these
+# counts' controllers, the other counts are built for the tests only (firmware/).
+if(NOT CMAKE_CROSSCOMPILING)
+  set(arm_hpp ${CMAKE_CURRENT_SOURCE_DIR}/host_sim/model/include/repetita/model/arm.hpp)
+  file(STRINGS ${arm_hpp} counts_line REGEX "^#define REPETITA_HOST_JOINT_COUNTS\\(X\\)")
+  string(REGEX MATCHALL "X\\(([1-7])\\)" counts "${counts_line}")
+  string(REGEX REPLACE "X\\(([1-7])\\)" "\\1" REPETITA_FIRMWARE_ARM_COUNTS "${counts}")
+  if(NOT REPETITA_FIRMWARE_ARM_COUNTS)
+    message(FATAL_ERROR "${arm_hpp}: expected a line '#define REPETITA_HOST_JOINT_COUNTS(X) X(3) X(6)'")
+  endif()
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${arm_hpp})
+endif()
+
 # The firmware core and the HAL interfaces build for the host and for the MCU.
 add_subdirectory(firmware)
 add_subdirectory(hal)

@@ -103,7 +103,7 @@ repetita_warnings(bench_can_roundtrip)
 # value quantised by the codec (needs the plant and the generated tables).
 if(TARGET repetita_table_paper_95 AND TARGET repetita_table_paper_70 AND TARGET repetita_plant)
   add_executable(test_can_quantisation test_quantisation.cpp)
-  target_link_libraries(test_can_quantisation PRIVATE repetita_can_codec repetita_firmware
+  target_link_libraries(test_can_quantisation PRIVATE repetita_can_codec repetita_firmware_every_count
     repetita_table_paper_95 repetita_table_paper_70 repetita_plant repetita_scenario repetita_catch_main)
   target_compile_definitions(test_can_quantisation PRIVATE REPETITA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   repetita_warnings(test_can_quantisation)

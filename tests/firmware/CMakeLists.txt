@@ -1,7 +1,7 @@
 # tests for firmware: the controller core, its loop glue, and the no-heap proofs.
 
 add_executable(test_firmware test_controller.cpp test_loop.cpp test_variants.cpp)
-target_link_libraries(test_firmware PRIVATE repetita_firmware repetita_firmware_testing
+target_link_libraries(test_firmware PRIVATE repetita_firmware_every_count repetita_firmware_testing
   repetita_catch_main)
 # Same Eigen malloc policy as the core itself (the core's definitions are PRIVATE).
 target_compile_definitions(test_firmware PRIVATE EIGEN_NO_MALLOC)
@@ -15,7 +15,7 @@ catch_discover_tests(test_firmware)
 add_executable(test_firmware_fuzz_table_replay fuzz_table_replay.cpp ${PROJECT_SOURCE_DIR}/tests/fuzz/replay_support.cpp
   ${PROJECT_SOURCE_DIR}/tests/fuzz/harness_table.cpp)
 target_include_directories(test_firmware_fuzz_table_replay PRIVATE ${PROJECT_SOURCE_DIR}/tests/fuzz)
-target_link_libraries(test_firmware_fuzz_table_replay PRIVATE repetita_firmware
+target_link_libraries(test_firmware_fuzz_table_replay PRIVATE repetita_firmware_every_count
   repetita_firmware_testing repetita_catch_main)
 target_compile_definitions(test_firmware_fuzz_table_replay PRIVATE
   REPETITA_FUZZ_DIR="${PROJECT_SOURCE_DIR}/tests/fuzz")
@@ -53,7 +53,7 @@ foreach(sym IN LISTS REPETITA_HEAP_SYMBOLS)
 endforeach()
 
 add_executable(firmware_link_guard link_guard_main.cpp)
-target_link_libraries(firmware_link_guard PRIVATE repetita_firmware)
+target_link_libraries(firmware_link_guard PRIVATE repetita_firmware_every_count)
 target_compile_options(firmware_link_guard PRIVATE -fno-exceptions -fno-rtti)
 target_link_options(firmware_link_guard PRIVATE ${guard_wraps})
 repetita_warnings(firmware_link_guard)
@@ -63,7 +63,7 @@ endif()
 
 # The canary: a heap-using TU linked the same way must fail to link.
 add_executable(firmware_heap_canary EXCLUDE_FROM_ALL heap_canary.cpp)
-target_link_libraries(firmware_heap_canary PRIVATE repetita_firmware)
+target_link_libraries(firmware_heap_canary PRIVATE repetita_firmware_every_count)
 target_compile_options(firmware_heap_canary PRIVATE -fno-exceptions -fno-rtti)
 target_link_options(firmware_heap_canary PRIVATE ${guard_wraps})
 add_test(NAME fw_link_guard_rejects_heap
@@ -72,8 +72,12 @@ add_test(NAME fw_link_guard_rejects_heap
 
 # --- No heap, proof 3 (symbols): the core's objects reference no allocator, no
 # exception machinery.
+set(firmware_library_files "")
+foreach(lib IN LISTS REPETITA_FIRMWARE_LIBRARIES)
+  list(APPEND firmware_library_files $<TARGET_FILE:${lib}>)
+endforeach()
 add_test(NAME fw_no_heap_symbols
-  COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DLIB=$<TARGET_FILE:repetita_firmware>
+  COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} "-DLIBS=${firmware_library_files}"
           "-DSYMBOLS=${REPETITA_HEAP_SYMBOLS}"
           -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_heap_symbols.cmake)
 
@@ -81,7 +85,7 @@ add_test(NAME fw_no_heap_symbols
 # and the core's conventions agree on the table's own linearised plant.
 if(TARGET repetita_table_paper_95)
   add_executable(test_firmware_paper_table test_paper_table.cpp)
-  target_link_libraries(test_firmware_paper_table PRIVATE repetita_firmware
+  target_link_libraries(test_firmware_paper_table PRIVATE repetita_firmware_every_count
     repetita_table_paper_95 repetita_catch_main)
   repetita_warnings(test_firmware_paper_table)
   catch_discover_tests(test_firmware_paper_table)

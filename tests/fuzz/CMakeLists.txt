@@ -10,7 +10,7 @@ set(REPETITA_FUZZ_HARNESS_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/harness_table.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/harness_toml.cpp)
 add_library(repetita_fuzz_harness STATIC ${REPETITA_FUZZ_HARNESS_SOURCES})
-target_link_libraries(repetita_fuzz_harness PUBLIC repetita_can_codec repetita_firmware
+target_link_libraries(repetita_fuzz_harness PUBLIC repetita_can_codec repetita_firmware_every_count
   repetita_gaingen repetita_scenario repetita::model)
 target_compile_definitions(repetita_fuzz_harness PRIVATE
   REPETITA_GAINS_DIR="${PROJECT_SOURCE_DIR}/gains")

@@ -51,7 +51,7 @@ set_tests_properties(hil.runner_numbers PROPERTIES LABELS "unit" TIMEOUT 120)
 # missing feedback -> 0 V, codec-loopback SIL vs plain SIL. Runs in every build.
 add_executable(test_hil_nodes test_nodes.cpp)
 target_link_libraries(test_hil_nodes PRIVATE repetita_robot_sim repetita_sil_codec repetita_ctrl_board
-  repetita_firmware repetita_firmware_testing repetita_catch_main)
+  repetita_firmware_every_count repetita_firmware_testing repetita_catch_main)
 target_compile_definitions(test_hil_nodes PRIVATE REPETITA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   REPETITA_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/tmp")
 repetita_warnings(test_hil_nodes)
