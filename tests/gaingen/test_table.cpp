@@ -42,6 +42,11 @@ const GeneratedTable<3>& small_table() {
   return t;
 }
 
+// Step k as the generator's recursion takes it (riccati.hpp ErrorSystem, eq. 16 blocks).
+ErrorSystem<3> system_at(const StepDetail<3>& s, double sigma) {
+  return {sigma, s.A.bottomRightCorner<3, 3>(), s.B.bottomRows<3>()};
+}
+
 Mat36 k_of(const TableStep<3>& s) {
   Mat36 k;
   for (int i = 0; i < 3; ++i)
@@ -168,15 +173,17 @@ TEST_CASE("K is periodic within the reported residual", "[gaingen][periodicity]"
     INFO(to_string(ric) << ": " << t.diag.periods_iterated << " periods, residual " << t.diag.periodicity_residual);
     REQUIRE(t.diag.periods_iterated >= 2);
     CHECK(t.diag.periodicity_residual < cfg.periodicity_tol);
-    // One more period of the same recursion, from where the generator stopped.
+    // One more period of the same recursion (the structured steps), from where the
+    // generator stopped.
     const std::size_t n = t.full.size();
+    const double sigma = cfg.sigma_s;
     std::vector<Mat36> K(n);
     if (ric == Riccati::kPaperForward) {
       Mat6 p = t.full[n - 1].P;
-      for (std::size_t k = 0; k < n; ++k) p = paper_forward_step(p, t.full[k].A, t.full[k].B, cfg.Q, cfg.R, &K[k]);
+      for (std::size_t k = 0; k < n; ++k) p = paper_forward_step(p, system_at(t.full[k], sigma), cfg.Q, cfg.R, &K[k]);
     } else {
-      Mat6 P = backward_step<3>(t.full[0].P, t.full[0].A, t.full[0].B, cfg.Q, cfg.R, nullptr);  // P_0
-      for (std::size_t k = n; k-- > 0;) P = backward_step(P, t.full[k].A, t.full[k].B, cfg.Q, cfg.R, &K[k]);
+      Mat6 P = backward_step<3>(t.full[0].P, system_at(t.full[0], sigma), cfg.Q, cfg.R, nullptr);  // P_0
+      for (std::size_t k = n; k-- > 0;) P = backward_step(P, system_at(t.full[k], sigma), cfg.Q, cfg.R, &K[k]);
     }
     double diff = 0.0, size = 0.0;
     for (std::size_t k = 0; k < n; ++k) {
@@ -253,6 +260,29 @@ TEST_CASE("Monodromy spectral radius: rescaled product equals the plain one wher
   REQUIRE(rho > 1e-250);  // no underflow at this size
   CHECK(t.diag.monodromy_spectral_radius == Approx(rho).epsilon(1e-6));
   CHECK(t.diag.monodromy_spectral_radius < 1.0);
+}
+
+TEST_CASE("The structured Riccati steps equal the general ones up to rounding", "[gaingen][riccati]") {
+  // The generator's steps leave the zero and identity blocks of eq. (16) out of the
+  // products and solve by LLT: the same update, so only the last bits may differ.
+  const ControllerConfig<3> cfg = load_controller_config<3>(kSmall);
+  const GeneratedTable<3>& t = small_table();
+  double worst = 0.0;
+  for (std::size_t k = 0; k < t.full.size(); k += 7) {
+    const StepDetail<3>& s = t.full[k];
+    for (const Mat6& p : {Mat6(Mat6::Zero()), s.P, Mat6(1e-3 * s.P + cfg.Q)}) {
+      Mat36 K_general, K_structured;
+      const Mat6 f_general = paper_forward_step<3>(p, s.A, s.B, cfg.Q, cfg.R, &K_general);
+      const Mat6 f_structured = paper_forward_step<3>(p, system_at(s, cfg.sigma_s), cfg.Q, cfg.R, &K_structured);
+      worst = std::max({worst, (f_structured - f_general).norm() / f_general.norm(),
+                        (K_structured - K_general).norm() / K_general.norm()});
+      const Mat6 b_general = backward_step<3>(p, s.A, s.B, cfg.Q, cfg.R, &K_general);
+      const Mat6 b_structured = backward_step<3>(p, system_at(s, cfg.sigma_s), cfg.Q, cfg.R, &K_structured);
+      worst = std::max(worst, (b_structured - b_general).norm() / b_general.norm());
+      if (K_general.norm() > 0.0) worst = std::max(worst, (K_structured - K_general).norm() / K_general.norm());
+    }
+  }
+  CHECK(worst < 1e-12);
 }
 
 namespace {

@@ -46,21 +46,25 @@ void generate_paper_95_cli(benchmark::State& state) {
 BENCHMARK(generate_paper_95_cli)->Name("generate_paper_95/paper_forward_cli")->Unit(benchmark::kMillisecond);
 
 // The eqs. (34)-(35) recursion alone on the paper's A_k, B_k (paper_forward(), until
-// periodic; counter `steps`: the recursion steps computed).
-void riccati_paper_95(benchmark::State& state) {
+// periodic; counter `steps`: the recursion steps computed): the generator's structured
+// steps (riccati.hpp ErrorSystem) and, `_general`, the same on the full 6x6 / 6x3 matrices.
+void riccati_paper_95(benchmark::State& state, bool structured) {
   const repetita::gaingen::ControllerConfig cfg =
       repetita::gaingen::load_controller_config<3>(REPETITA_GAINS_DIR "/paper-95.toml");
   const repetita::gaingen::GeneratedTable t = repetita::gaingen::generate(cfg, {}, repetita::gaingen::Diagnose::kTableOnly);
   std::vector<repetita::gaingen::StateMat<3>> A;
   std::vector<repetita::gaingen::InputMat<3>> B;
+  std::vector<repetita::gaingen::ErrorSystem<3>> sys;
   for (const auto& s : t.full) {
     A.push_back(s.A);
     B.push_back(s.B);
+    sys.push_back({cfg.sigma_s, s.A.bottomRightCorner<3, 3>(), s.B.bottomRows<3>()});
   }
   int periods = 0;
   long long steps = 0;
   for (auto _ : state) {
-    const auto r = repetita::gaingen::paper_forward<3>(A, B, cfg.Q, cfg.R, cfg.periodicity_tol, cfg.max_periods);
+    const auto r = structured ? repetita::gaingen::paper_forward<3>(sys, cfg.Q, cfg.R, cfg.periodicity_tol, cfg.max_periods)
+                              : repetita::gaingen::paper_forward<3>(A, B, cfg.Q, cfg.R, cfg.periodicity_tol, cfg.max_periods);
     periods = r.periods;
     steps = r.steps;
     benchmark::DoNotOptimize(r.K.back()(0, 0));
@@ -68,6 +72,7 @@ void riccati_paper_95(benchmark::State& state) {
   state.counters["periods"] = periods;
   state.counters["steps"] = static_cast<double>(steps);
 }
-BENCHMARK(riccati_paper_95)->Name("riccati_paper_95/paper_forward")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(riccati_paper_95, paper_forward, true)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(riccati_paper_95, paper_forward_general, false)->Unit(benchmark::kMillisecond);
 
 }  // namespace

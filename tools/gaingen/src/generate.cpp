@@ -168,41 +168,42 @@ std::uint32_t data_crc32(const std::vector<TableStep<N>>& steps) {
 namespace {
 
 // Storage of the Riccati recursion (detail::iterate_periods) when the table keeps its
-// full-resolution steps: A_k, B_k read from and K_k, p written into them, no copies.
+// full-resolution steps: the blocks of A_k, B_k that are not constant read from (the
+// structured steps of riccati.hpp, as CompactSteps) and K_k, p written into them.
 template <int N>
 struct FullSteps {
   std::vector<StepDetail<N>>& full;
+  double sigma;
   std::size_t size() const { return full.size(); }
-  const StateMat<N>& A(std::size_t k) const { return full[k].A; }
-  const InputMat<N>& B(std::size_t k) const { return full[k].B; }
+  ErrorSystem<N> system(std::size_t k) const {
+    return {sigma, full[k].A.template bottomRightCorner<N, N>(), full[k].B.template bottomRows<N>()};
+  }
+  StateMat<N> forward(const StateMat<N>& p, std::size_t k, const StateMat<N>& Q, const Mat<N>& R, GainMat<N>* K) const {
+    return paper_forward_step<N>(p, system(k), Q, R, K);
+  }
+  StateMat<N> backward(const StateMat<N>& P, std::size_t k, const StateMat<N>& Q, const Mat<N>& R, GainMat<N>* K) const {
+    return backward_step<N>(P, system(k), Q, R, K);
+  }
   GainMat<N>& K(std::size_t k) { return full[k].K; }
   StateMat<N>& P(std::size_t k) { return full[k].P; }
 };
 
 // The same without them (Diagnose::kLoopCheck): per step only the blocks of A_k and B_k
 // that are not constant (eq. 16: A_k = [I, sigma I; 0, A_lower], B_k = [0; B_lower]),
-// rebuilt into the same matrices for each step, and K_k, p. About a third of the memory
+// (riccati.hpp ErrorSystem, which the structured steps take), and K_k, p. About a third of the memory
 // of StepDetail, and fresh memory costs its page faults (~1 ms per MB here).
 template <int N>
 struct CompactSteps {
-  double sigma = 0.0;
-  std::vector<Mat<N>> A_lower, B_lower;
+  std::vector<ErrorSystem<N>> sys;
   std::vector<GainMat<N>> K_k;
   std::vector<StateMat<N>> P_k;
-  explicit CompactSteps(std::size_t n, double sigma_s) : sigma(sigma_s), A_lower(n), B_lower(n), K_k(n), P_k(n) {}
-  std::size_t size() const { return A_lower.size(); }
-  StateMat<N> A(std::size_t k) const {
-    StateMat<N> a;
-    a.setIdentity();
-    a.template topRightCorner<N, N>() = sigma * Mat<N>::Identity();
-    a.template bottomRightCorner<N, N>() = A_lower[k];
-    return a;
+  explicit CompactSteps(std::size_t n) : sys(n), K_k(n), P_k(n) {}
+  std::size_t size() const { return sys.size(); }
+  StateMat<N> forward(const StateMat<N>& p, std::size_t k, const StateMat<N>& Q, const Mat<N>& R, GainMat<N>* K) const {
+    return paper_forward_step<N>(p, sys[k], Q, R, K);
   }
-  InputMat<N> B(std::size_t k) const {
-    InputMat<N> b;
-    b.setZero();
-    b.template bottomRows<N>() = B_lower[k];
-    return b;
+  StateMat<N> backward(const StateMat<N>& P, std::size_t k, const StateMat<N>& Q, const Mat<N>& R, GainMat<N>* K) const {
+    return backward_step<N>(P, sys[k], Q, R, K);
   }
   GainMat<N>& K(std::size_t k) { return K_k[k]; }
   StateMat<N>& P(std::size_t k) { return P_k[k]; }
@@ -244,7 +245,7 @@ GeneratedTable<N> generate(const ControllerConfig<N>& cfg, const std::vector<dou
   if (keep_full) {
     out.full.resize(un);
   } else {
-    compact.emplace(un, sigma);
+    compact.emplace(un);
     out.steps.reserve(h.n_stored);
     checked.reserve(un / check_every + 1);
   }
@@ -288,8 +289,7 @@ GeneratedTable<N> generate(const ControllerConfig<N>& cfg, const std::vector<dou
     s.B.template bottomRows<N>() = sigma * Minv;
     for (int j = 0; j < N; ++j) a_v_sum[static_cast<std::size_t>(j)] += s.A(N + j, N + j);
     if (!keep_full) {
-      compact->A_lower[uk] = s.A.template bottomRightCorner<N, N>();
-      compact->B_lower[uk] = s.B.template bottomRows<N>();
+      compact->sys[uk] = {sigma, s.A.template bottomRightCorner<N, N>(), s.B.template bottomRows<N>()};
       if (uk % stride == 0) out.steps.push_back(to_table_step(s, sigma));  // K_k put in after the recursion
       if (uk % check_every == 0) checked.push_back(s);
     }
@@ -319,7 +319,7 @@ GeneratedTable<N> generate(const ControllerConfig<N>& cfg, const std::vector<dou
 
   RiccatiResult<N> ric;
   if (keep_full) {
-    FullSteps<N> steps{out.full};
+    FullSteps<N> steps{out.full, sigma};
     ric = detail::iterate_periods<N>(steps, cfg.riccati, cfg.Q, cfg.R, cfg.periodicity_tol, cfg.max_periods);
   } else {
     ric = detail::iterate_periods<N>(*compact, cfg.riccati, cfg.Q, cfg.R, cfg.periodicity_tol, cfg.max_periods);

@@ -2,8 +2,9 @@
 // period (private to the generator: riccati.cpp runs it on the vectors of its public API,
 // generate.cpp on the table's own steps or on compact per-step blocks, without copies).
 //
-// `Steps` gives, for k = 0..size()-1: A(k), B(k) (the system, by value or reference) and
-// K(k), P(k) (references, written with the current period; until overwritten they hold
+// `Steps` gives, for k = 0..size()-1: forward(p, k, Q, R, &K) and backward(P, k, Q, R, &K)
+// (paper_forward_step / backward_step on its system at k: the general A_k, B_k of the
+// public API or the generator's ErrorSystem) and K(k), P(k) (references, written with the current period; until overwritten they hold
 // the previous period's values, which is what the periodicity rule compares against).
 //
 // Exactly the same arithmetic as running every period in full, with one shortcut: the
@@ -100,7 +101,7 @@ RiccatiResult<N> iterate_periods(Steps& steps, Riccati variant, const StateMat<N
     if (variant == Riccati::kPaperForward) {
       for (std::size_t k = 0; k < n; ++k) {
         GainMat<N> K;
-        carried = paper_forward_step(carried, steps.A(k), steps.B(k), Q, R, &K);
+        carried = steps.forward(carried, k, Q, R, &K);
         ++r.steps;
         if (rec.store(k, K, carried)) {
           repeats = true;
@@ -113,7 +114,7 @@ RiccatiResult<N> iterate_periods(Steps& steps, Riccati variant, const StateMat<N
       const StateMat<N> start = carried;  // P_N of this sweep
       for (std::size_t i = n; i-- > 0;) {
         GainMat<N> K;
-        const StateMat<N> next = backward_step(carried, steps.A(i), steps.B(i), Q, R, &K);
+        const StateMat<N> next = steps.backward(carried, i, Q, R, &K);
         ++r.steps;
         if (rec.store(i, K, carried)) {
           repeats = true;

@@ -28,7 +28,59 @@ StateMat<N> joseph(const StateMat<N>& p, const StateMat<N>& A, const InputMat<N>
   return 0.5 * (out + out.transpose());
 }
 
+// The same on the structured system (riccati.hpp ErrorSystem), blocks of N:
+// A = [I, sI; 0, A2], B = [0; B2]. With p symmetric, B^T p = B2^T [p21, p22] =: [X1, X2], so
+// S = R + X2 B2 and B^T p A = [X1, s X1 + X2 A2].
+template <int N>
+GainMat<N> gain(const StateMat<N>& p, const ErrorSystem<N>& sys, const Mat<N>& R) {
+  const GainMat<N> X = sys.B_lower.transpose() * p.template bottomRows<N>();
+  const Mat<N> S = R + X.template rightCols<N>() * sys.B_lower;
+  GainMat<N> rhs;
+  rhs.template leftCols<N>() = X.template leftCols<N>();
+  rhs.template rightCols<N>() = sys.sigma * X.template leftCols<N>() + X.template rightCols<N>() * sys.A_lower;
+  const Eigen::LLT<Mat<N>> llt(S);
+  if (llt.info() != Eigen::Success) return S.ldlt().solve(rhs);  // not numerically PD (extreme weights)
+  // Column by column: Eigen solves a matrix right-hand side with its blocked (packing)
+  // triangular solver, several times the cost of 2N vector solves at this size.
+  GainMat<N> G;
+  for (int j = 0; j < 2 * N; ++j) G.col(j) = llt.solve(rhs.col(j));
+  return G;
+}
+
+// Joseph form on the structured system: A - B G = [I, sI; C], C = [0, A2] - B2 G, so
+// p (A - B G) =: M = p_right C + [p_left, s p_left] and (A - B G)^T M = C^T M_bottom +
+// [M_top; s M_top].
+template <int N>
+StateMat<N> joseph(const StateMat<N>& p, const ErrorSystem<N>& sys, const StateMat<N>& Q, const Mat<N>& R, const GainMat<N>& G) {
+  GainMat<N> C = -(sys.B_lower * G);
+  C.template rightCols<N>() += sys.A_lower;
+  StateMat<N> M = p.template rightCols<N>() * C;
+  M.template leftCols<N>() += p.template leftCols<N>();
+  M.template rightCols<N>() += sys.sigma * p.template leftCols<N>();
+  StateMat<N> out = C.transpose() * M.template bottomRows<N>();
+  out.template topRows<N>() += M.template topRows<N>();
+  out.template bottomRows<N>() += sys.sigma * M.template topRows<N>();
+  out += Q + G.transpose() * R * G;
+  return 0.5 * (out + out.transpose());
+}
+
 }  // namespace
+
+template <int N>
+StateMat<N> paper_forward_step(const StateMat<N>& p_prev, const ErrorSystem<N>& sys, const StateMat<N>& Q, const Mat<N>& R,
+                               GainMat<N>* K) {
+  const StateMat<N> p = joseph(p_prev, sys, Q, R, gain(p_prev, sys, R));  // (35)
+  if (K != nullptr) *K = gain(p, sys, R);                                 // (34), with p_k
+  return p;
+}
+
+template <int N>
+StateMat<N> backward_step(const StateMat<N>& P_next, const ErrorSystem<N>& sys, const StateMat<N>& Q, const Mat<N>& R,
+                          GainMat<N>* K) {
+  const GainMat<N> G = gain(P_next, sys, R);
+  if (K != nullptr) *K = G;
+  return joseph(P_next, sys, Q, R, G);
+}
 
 template <int N>
 StateMat<N> paper_forward_step(const StateMat<N>& p_prev, const StateMat<N>& A, const InputMat<N>& B, const StateMat<N>& Q, const Mat<N>& R,
@@ -55,8 +107,28 @@ struct VectorSteps {
   const std::vector<InputMat<N>>& b;
   RiccatiResult<N>& r;
   std::size_t size() const { return a.size(); }
-  const StateMat<N>& A(std::size_t k) const { return a[k]; }
-  const InputMat<N>& B(std::size_t k) const { return b[k]; }
+  StateMat<N> forward(const StateMat<N>& p, std::size_t k, const StateMat<N>& Q, const Mat<N>& R, GainMat<N>* K) const {
+    return paper_forward_step<N>(p, a[k], b[k], Q, R, K);
+  }
+  StateMat<N> backward(const StateMat<N>& P, std::size_t k, const StateMat<N>& Q, const Mat<N>& R, GainMat<N>* K) const {
+    return backward_step<N>(P, a[k], b[k], Q, R, K);
+  }
+  GainMat<N>& K(std::size_t k) { return r.K[k]; }
+  StateMat<N>& P(std::size_t k) { return r.P[k]; }
+};
+
+// The same for the structured system.
+template <int N>
+struct SystemSteps {
+  const std::vector<ErrorSystem<N>>& sys;
+  RiccatiResult<N>& r;
+  std::size_t size() const { return sys.size(); }
+  StateMat<N> forward(const StateMat<N>& p, std::size_t k, const StateMat<N>& Q, const Mat<N>& R, GainMat<N>* K) const {
+    return paper_forward_step<N>(p, sys[k], Q, R, K);
+  }
+  StateMat<N> backward(const StateMat<N>& P, std::size_t k, const StateMat<N>& Q, const Mat<N>& R, GainMat<N>* K) const {
+    return backward_step<N>(P, sys[k], Q, R, K);
+  }
   GainMat<N>& K(std::size_t k) { return r.K[k]; }
   StateMat<N>& P(std::size_t k) { return r.P[k]; }
 };
@@ -84,6 +156,20 @@ RiccatiResult<N> paper_forward(const std::vector<StateMat<N>>& A, const std::vec
 }
 
 template <int N>
+RiccatiResult<N> paper_forward(const std::vector<ErrorSystem<N>>& system, const StateMat<N>& Q, const Mat<N>& R, double tol,
+                               int max_periods) {
+  if (system.empty()) throw std::invalid_argument("riccati: the system must be non-empty");
+  RiccatiResult<N> out;
+  out.K.resize(system.size());
+  out.P.resize(system.size());
+  SystemSteps<N> steps{system, out};
+  RiccatiResult<N> r = detail::iterate_periods<N>(steps, Riccati::kPaperForward, Q, R, tol, max_periods);
+  r.K.swap(out.K);
+  r.P.swap(out.P);
+  return r;
+}
+
+template <int N>
 RiccatiResult<N> periodic_backward(const std::vector<StateMat<N>>& A, const std::vector<InputMat<N>>& B, const StateMat<N>& Q,
                                 const Mat<N>& R, double tol, int max_periods) {
   return run<N>(Riccati::kPeriodic, A, B, Q, R, tol, max_periods);
@@ -94,8 +180,14 @@ RiccatiResult<N> periodic_backward(const std::vector<StateMat<N>>& A, const std:
                                              const StateMat<n>&, const Mat<n>&, GainMat<n>*);               \
   template StateMat<n> backward_step<n>(const StateMat<n>&, const StateMat<n>&, const InputMat<n>&,         \
                                         const StateMat<n>&, const Mat<n>&, GainMat<n>*);                    \
+  template StateMat<n> paper_forward_step<n>(const StateMat<n>&, const ErrorSystem<n>&, const StateMat<n>&, \
+                                             const Mat<n>&, GainMat<n>*);                                   \
+  template StateMat<n> backward_step<n>(const StateMat<n>&, const ErrorSystem<n>&, const StateMat<n>&,      \
+                                        const Mat<n>&, GainMat<n>*);                                        \
   template RiccatiResult<n> paper_forward<n>(const std::vector<StateMat<n>>&, const std::vector<InputMat<n>>&, \
                                              const StateMat<n>&, const Mat<n>&, double, int);               \
+  template RiccatiResult<n> paper_forward<n>(const std::vector<ErrorSystem<n>>&, const StateMat<n>&,       \
+                                             const Mat<n>&, double, int);                                   \
   template RiccatiResult<n> periodic_backward<n>(const std::vector<StateMat<n>>&,                           \
                                                  const std::vector<InputMat<n>>&, const StateMat<n>&,       \
                                                  const Mat<n>&, double, int);

@@ -26,6 +26,19 @@ struct RiccatiResult {
   bool converged = false;
 };
 
+// The linearised error system of eq. (16) in the form the generator builds it:
+// A_k = [I, sigma I; 0, A_lower], B_k = [0; B_lower] (N x N blocks). The steps below that
+// take it compute the same Joseph-form updates as the general ones, with the zero and
+// identity blocks left out of the products and (R + B^T p B) solved by Cholesky (LLT;
+// SPD as R is PD): about half the arithmetic, rounded in another order (the last bits of
+// K and p differ from the general steps', ~1e-15 relative).
+template <int N>
+struct ErrorSystem {
+  double sigma = 0.0;
+  Mat<N> A_lower;
+  Mat<N> B_lower;
+};
+
 // One step of the paper's forward recursion: p_k from p_{k-1} by (35), then K_k from p_k
 // by (34) (note: K_k uses p_k, the p just computed, as printed).
 template <int N>
@@ -37,12 +50,24 @@ StateMat<N> paper_forward_step(const StateMat<N>& p_prev, const StateMat<N>& A, 
 template <int N>
 StateMat<N> backward_step(const StateMat<N>& P_next, const StateMat<N>& A, const InputMat<N>& B, const StateMat<N>& Q, const Mat<N>& R, GainMat<N>* K);
 
+// The same two steps on the structured system.
+template <int N>
+StateMat<N> paper_forward_step(const StateMat<N>& p_prev, const ErrorSystem<N>& sys, const StateMat<N>& Q, const Mat<N>& R,
+                               GainMat<N>* K);
+template <int N>
+StateMat<N> backward_step(const StateMat<N>& P_next, const ErrorSystem<N>& sys, const StateMat<N>& Q, const Mat<N>& R, GainMat<N>* K);
+
 // paper-forward: eqs. (34)-(35) from p_{-1} = 0, run forward over period after period
 // (p carried across the wrap k = N-1 -> 0) until the residual between the K of two
 // successive periods is < tol, or max_periods have run (converged = false).
 template <int N>
 RiccatiResult<N> paper_forward(const std::vector<StateMat<N>>& A, const std::vector<InputMat<N>>& B, const StateMat<N>& Q, const Mat<N>& R,
                             double tol, int max_periods);
+
+// The same on the structured system (what the generator runs).
+template <int N>
+RiccatiResult<N> paper_forward(const std::vector<ErrorSystem<N>>& system, const StateMat<N>& Q, const Mat<N>& R, double tol,
+                               int max_periods);
 
 // periodic: backward recursion over the period from P_N = 0, with P_N := P_0 after every
 // sweep, until the K of two successive sweeps agree within tol (the periodic solution of
