@@ -517,7 +517,6 @@ Vec<J> motor_vec(const RobotParams<J>& p, F f) {
   for (int j = 0; j < J; ++j) v(j) = f(p.motors[static_cast<std::size_t>(j)]);
   return v;
 }
-}  // namespace
 
 // Eqs. (3)-(5) with diagonal motor matrices. N is coded from eq. (1),
 // R_a K_m^-1 (B_m r^-1 + r C) + K_b r^-1, which is what the motor torque balance gives;
@@ -525,23 +524,24 @@ Vec<J> motor_vec(const RobotParams<J>& p, F f) {
 // right of C and equals it only when all gear ratios are equal (docs/derivation.md).
 // A negative r (a gear that reverses) flips the sign of row i: V and the motor angle
 // are the motor's, q is the joint's.
+// M, N, W from D, C, g.
 template <int J>
-Mat<J> M(const RobotParams<J>& p, const Vec<J>& q) {
+Mat<J> M_of(const RobotParams<J>& p, const Mat<J>& D_q) {
   const Vec<J> ra_km = motor_vec(p, [](const Motor& m) { return m.R_a / m.K_m; });
   const Vec<J> r = motor_vec(p, [](const Motor& m) { return m.r; });
   const Vec<J> jm_r = motor_vec(p, [](const Motor& m) { return m.J_m / m.r; });
-  Mat<J> inner = r.asDiagonal() * D(p, q);
+  Mat<J> inner = r.asDiagonal() * D_q;
   inner.diagonal() += jm_r;
   return ra_km.asDiagonal() * inner;
 }
 
 template <int J>
-Mat<J> N(const RobotParams<J>& p, const Vec<J>& q, const Vec<J>& qd) {
+Mat<J> N_of(const RobotParams<J>& p, const Mat<J>& C_q_qd) {
   const Vec<J> ra_km = motor_vec(p, [](const Motor& m) { return m.R_a / m.K_m; });
   const Vec<J> r = motor_vec(p, [](const Motor& m) { return m.r; });
   const Vec<J> bm_r = motor_vec(p, [](const Motor& m) { return m.B_m / m.r; });
   const Vec<J> kb_r = motor_vec(p, [](const Motor& m) { return m.K_b / m.r; });
-  Mat<J> inner = r.asDiagonal() * C(p, q, qd);
+  Mat<J> inner = r.asDiagonal() * C_q_qd;
   inner.diagonal() += bm_r;
   Mat<J> n = ra_km.asDiagonal() * inner;
   n.diagonal() += kb_r;
@@ -549,9 +549,36 @@ Mat<J> N(const RobotParams<J>& p, const Vec<J>& q, const Vec<J>& qd) {
 }
 
 template <int J>
-Vec<J> W(const RobotParams<J>& p, const Vec<J>& q) {
+Vec<J> W_of(const RobotParams<J>& p, const Vec<J>& g_q) {
   const Vec<J> ra_km_r = motor_vec(p, [](const Motor& m) { return m.R_a / m.K_m * m.r; });
-  return ra_km_r.cwiseProduct(g(p, q));
+  return ra_km_r.cwiseProduct(g_q);
+}
+}  // namespace
+
+template <int J>
+Mat<J> M(const RobotParams<J>& p, const Vec<J>& q) {
+  return M_of(p, D(p, q));
+}
+
+template <int J>
+Mat<J> N(const RobotParams<J>& p, const Vec<J>& q, const Vec<J>& qd) {
+  return N_of(p, C(p, q, qd));
+}
+
+template <int J>
+Vec<J> W(const RobotParams<J>& p, const Vec<J>& q) {
+  return W_of(p, g(p, q));
+}
+
+template <int J>
+VoltageTerms<J> voltage_terms(const RobotParams<J>& p, const Vec<J>& q, const Vec<J>& qd) {
+  if constexpr (J == 3) {
+    if (p.closed_form) {  // D, C, g as D(), C(), g() compute them, from one geometry
+      const RigidBodyTerms<3> rb = rigid_body_terms(p, q, qd);
+      return VoltageTerms<3>{M_of(p, rb.D), N_of(p, rb.C), W_of(p, rb.g)};
+    }
+  }
+  return VoltageTerms<J>{M(p, q), N(p, q, qd), W(p, q)};  // the chain's D, C, g as the single calls
 }
 
 #define REPETITA_MODEL_INSTANTIATE(n)                                                                \
@@ -565,7 +592,8 @@ Vec<J> W(const RobotParams<J>& p, const Vec<J>& q) {
   template double potential_energy<n>(const RobotParams<n>&, const Vec<n>&);                         \
   template Mat<n> M<n>(const RobotParams<n>&, const Vec<n>&);                                        \
   template Mat<n> N<n>(const RobotParams<n>&, const Vec<n>&, const Vec<n>&);                         \
-  template Vec<n> W<n>(const RobotParams<n>&, const Vec<n>&);
+  template Vec<n> W<n>(const RobotParams<n>&, const Vec<n>&);                                        \
+  template VoltageTerms<n> voltage_terms<n>(const RobotParams<n>&, const Vec<n>&, const Vec<n>&);
 REPETITA_HOST_JOINT_COUNTS(REPETITA_MODEL_INSTANTIATE)
 #undef REPETITA_MODEL_INSTANTIATE
 

@@ -300,6 +300,23 @@ Vec<N> Trajectory<N>::qdd(double t_s) const {
 }
 
 template <int N>
+void Trajectory<N>::sample(double t_s, Vec<N>& q_out, Vec<N>& qd_out, Vec<N>& qdd_out) const {
+  if (kind != Kind::kCosine) {
+    q_out = q(t_s);
+    qd_out = qd(t_s);
+    qdd_out = qdd(t_s);
+    return;
+  }
+  for (int j = 0; j < N; ++j) {  // the expressions of q, qd, qdd above
+    const double arg = omega_radps(j) * t_s + phase_rad(j);
+    const double c = std::cos(arg);
+    q_out(j) = offset_rad(j) + amplitude_rad(j) * c;
+    qd_out(j) = -amplitude_rad(j) * omega_radps(j) * std::sin(arg);
+    qdd_out(j) = -amplitude_rad(j) * omega_radps(j) * omega_radps(j) * c;
+  }
+}
+
+template <int N>
 typename Trajectory<N>::Wrap Trajectory<N>::wrap(int deriv) const {
   Wrap w;
   if (kind == Kind::kSpline || kind == Kind::kCsv) {
@@ -470,28 +487,44 @@ int n_steps(const Trajectory<N>& tr, double sigma_s) { return static_cast<int>(s
 // ---- feasibility ------------------------------------------------------------------
 
 template <int N>
+FeasibilityCheck<N>::FeasibilityCheck() : joints_(static_cast<std::size_t>(N)) {}
+
+template <int N>
+void FeasibilityCheck<N>::add(int k, double t, const Vec<N>& q, const Vec<N>& qd, const Vec<N>& qdd) {
+  for (int j = 0; j < N; ++j) {
+    JointReport& r = joints_[static_cast<std::size_t>(j)];
+    // NaN compares false: a non-finite sample is caught as an excess below.
+    if (k == 0 || q(j) < r.q_min_rad || std::isnan(q(j))) r.q_min_rad = q(j), r.q_min_t_s = t;
+    if (k == 0 || q(j) > r.q_max_rad || std::isnan(q(j))) r.q_max_rad = q(j), r.q_max_t_s = t;
+    if (std::abs(qd(j)) > r.qd_max_abs_radps || std::isnan(qd(j))) r.qd_max_abs_radps = std::abs(qd(j)), r.qd_max_t_s = t;
+    r.qdd_max_abs_radps2 = std::max(r.qdd_max_abs_radps2, std::abs(qdd(j)));
+    const auto uj = static_cast<std::size_t>(j);
+    scale_q_[uj] = std::max(scale_q_[uj], std::abs(q(j)));
+    scale_qd_[uj] = std::max(scale_qd_[uj], std::abs(qd(j)));
+    scale_qdd_[uj] = std::max(scale_qdd_[uj], std::abs(qdd(j)));
+  }
+}
+
+template <int N>
 FeasibilityReport check_feasibility(const Trajectory<N>& tr, double sigma_s,
                                     const std::array<model::JointLimits, N>& limits, const std::string& file) {
-  FeasibilityReport rep;
-  rep.joints.resize(static_cast<std::size_t>(N));
+  FeasibilityCheck<N> check;
   const int n = n_steps(tr, sigma_s);
-  std::array<double, N> scale_q{}, scale_qd{}, scale_qdd{};
   for (int k = 0; k < n; ++k) {
     const double t = k * sigma_s;  // as the generator samples
-    const Vec<N> q = tr.q(t), qd = tr.qd(t), qdd = tr.qdd(t);
-    for (int j = 0; j < N; ++j) {
-      JointReport& r = rep.joints[static_cast<std::size_t>(j)];
-      // NaN compares false: a non-finite sample is caught as an excess below.
-      if (k == 0 || q(j) < r.q_min_rad || std::isnan(q(j))) r.q_min_rad = q(j), r.q_min_t_s = t;
-      if (k == 0 || q(j) > r.q_max_rad || std::isnan(q(j))) r.q_max_rad = q(j), r.q_max_t_s = t;
-      if (std::abs(qd(j)) > r.qd_max_abs_radps || std::isnan(qd(j))) r.qd_max_abs_radps = std::abs(qd(j)), r.qd_max_t_s = t;
-      r.qdd_max_abs_radps2 = std::max(r.qdd_max_abs_radps2, std::abs(qdd(j)));
-      const auto uj = static_cast<std::size_t>(j);
-      scale_q[uj] = std::max(scale_q[uj], std::abs(q(j)));
-      scale_qd[uj] = std::max(scale_qd[uj], std::abs(qd(j)));
-      scale_qdd[uj] = std::max(scale_qdd[uj], std::abs(qdd(j)));
-    }
+    check.add(k, t, tr.q(t), tr.qd(t), tr.qdd(t));
   }
+  return check.report(tr, limits, file);
+}
+
+template <int N>
+FeasibilityReport FeasibilityCheck<N>::report(const Trajectory<N>& tr, const std::array<model::JointLimits, N>& limits,
+                                              const std::string& file) const {
+  FeasibilityReport rep;
+  rep.joints = joints_;
+  const std::array<double, N>& scale_q = scale_q_;
+  const std::array<double, N>& scale_qd = scale_qd_;
+  const std::array<double, N>& scale_qdd = scale_qdd_;
   const std::string head = file + ": trajectory: expected ";
   const std::array<typename Trajectory<N>::Wrap, 3> wrap{tr.wrap(0), tr.wrap(1), tr.wrap(2)};
   const char* names[3] = {"q_d", "qd_d", "qdd_d"};
@@ -535,7 +568,8 @@ FeasibilityReport check_feasibility(const Trajectory<N>& tr, double sigma_s,
   template void validate<n>(const Trajectory<n>&, double, const std::string&);                     \
   template int n_steps<n>(const Trajectory<n>&, double);                                           \
   template FeasibilityReport check_feasibility<n>(const Trajectory<n>&, double,                    \
-                                                  const std::array<model::JointLimits, n>&, const std::string&);
+                                                  const std::array<model::JointLimits, n>&, const std::string&); \
+  template class FeasibilityCheck<n>;
 REPETITA_HOST_JOINT_COUNTS(REPETITA_TRAJECTORY_INSTANTIATE)
 #undef REPETITA_TRAJECTORY_INSTANTIATE
 

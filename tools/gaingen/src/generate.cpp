@@ -257,6 +257,7 @@ GeneratedTable<N> generate(const ControllerConfig<N>& cfg, const std::vector<dou
   std::vector<double> vd_peak_value(N, 0.0);  // V_d,j at that step
   double max_abs_V_d_v = 0.0;
   std::array<double, N> a_v_sum{};  // sum_k A_k(N + j, N + j), for the observer (law_variant)
+  trajectory::FeasibilityCheck<N> feasibility;  // on the samples below (the trajectory library's check)
   StepDetail<N> local;  // without `full`: the step being computed (K and P stay unused: zero)
   local.K.setZero();
   local.P.setZero();
@@ -264,12 +265,12 @@ GeneratedTable<N> generate(const ControllerConfig<N>& cfg, const std::vector<dou
     const auto uk = static_cast<std::size_t>(k);
     StepDetail<N>& s = keep_full ? out.full[uk] : local;
     s.t_s = k * sigma;
-    s.q_d = cfg.trajectory.q(s.t_s);
-    s.qd_d = cfg.trajectory.qd(s.t_s);
-    s.qdd_d = cfg.trajectory.qdd(s.t_s);
-    s.Mh = model::M(cfg.nominal, s.q_d);
-    s.Nh = model::N(cfg.nominal, s.q_d, s.qd_d);
-    s.V_d_v = s.Mh * s.qdd_d + s.Nh * s.qd_d + model::W(cfg.nominal, s.q_d);
+    cfg.trajectory.sample(s.t_s, s.q_d, s.qd_d, s.qdd_d);
+    feasibility.add(k, s.t_s, s.q_d, s.qd_d, s.qdd_d);
+    const model::VoltageTerms<N> vt = model::voltage_terms(cfg.nominal, s.q_d, s.qd_d);
+    s.Mh = vt.M;
+    s.Nh = vt.N;
+    s.V_d_v = s.Mh * s.qdd_d + s.Nh * s.qd_d + vt.W;
     for (int j = 0; j < N; ++j) {
       double v = std::abs(s.V_d_v(j));
       max_abs_V_d_v = std::max(max_abs_V_d_v, v);
@@ -297,7 +298,7 @@ GeneratedTable<N> generate(const ControllerConfig<N>& cfg, const std::vector<dou
   // Feasibility before any gain is computed: joint limits and the wrap (trajectory
   // library), then the feed-forward's share of the voltage range, so that feedback
   // keeps the rest (V = V_d + feedback, eq. 18).
-  const trajectory::FeasibilityReport feas = trajectory::check_feasibility<N>(cfg.trajectory, sigma, cfg.nominal.limits, cfg.file);
+  const trajectory::FeasibilityReport feas = feasibility.report(cfg.trajectory, cfg.nominal.limits, cfg.file);
   std::vector<std::string> failures = feas.failures;
   const double share = cfg.trajectory.max_feedforward_share;
   const double vd_bound = share * cfg.v_max_v;

@@ -101,6 +101,16 @@ Mat<J> N(const RobotParams<J>& p, const Vec<J>& q, const Vec<J>& qd);  // eq. (4
 template <int J>
 Vec<J> W(const RobotParams<J>& p, const Vec<J>& q);                    // eq. (5)
 
+// M, N and W at one point, the same values as the three calls (the paper arm's closed
+// form evaluates its geometry and inertia terms once instead of three times).
+template <int J>
+struct VoltageTerms {
+  Mat<J> M, N;
+  Vec<J> W;
+};
+template <int J>
+VoltageTerms<J> voltage_terms(const RobotParams<J>& p, const Vec<J>& q, const Vec<J>& qd);
+
 #define REPETITA_MODEL_EXTERN(n)                                                                      \
   extern template struct RobotParams<n>;                                                              \
   extern template RobotParams<n> load_robot<n>(const std::string&);                                   \
@@ -112,7 +122,8 @@ Vec<J> W(const RobotParams<J>& p, const Vec<J>& q);                    // eq. (5
   extern template double potential_energy<n>(const RobotParams<n>&, const Vec<n>&);                   \
   extern template Mat<n> M<n>(const RobotParams<n>&, const Vec<n>&);                                  \
   extern template Mat<n> N<n>(const RobotParams<n>&, const Vec<n>&, const Vec<n>&);                   \
-  extern template Vec<n> W<n>(const RobotParams<n>&, const Vec<n>&);
+  extern template Vec<n> W<n>(const RobotParams<n>&, const Vec<n>&);                                  \
+  extern template VoltageTerms<n> voltage_terms<n>(const RobotParams<n>&, const Vec<n>&, const Vec<n>&);
 REPETITA_HOST_JOINT_COUNTS(REPETITA_MODEL_EXTERN)
 #undef REPETITA_MODEL_EXTERN
 

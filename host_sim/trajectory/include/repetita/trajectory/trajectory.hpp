@@ -88,6 +88,9 @@ struct Trajectory {
   Vec<N> q(double t_s) const;
   Vec<N> qd(double t_s) const;
   Vec<N> qdd(double t_s) const;
+  // q, qd and qdd at once, the same values as the three calls (a cosine's cos is shared
+  // by q and qdd).
+  void sample(double t_s, Vec<N>& q_out, Vec<N>& qd_out, Vec<N>& qdd_out) const;
 
   // Derivative `deriv` (0, 1, 2) just before and just after the wrap: cosine and
   // Fourier the formula at t = period_s and at t = 0; splines the last piece at its end
@@ -146,13 +149,30 @@ template <int N>
 FeasibilityReport check_feasibility(const Trajectory<N>& tr, double sigma_s,
                                     const std::array<model::JointLimits, N>& limits, const std::string& file);
 
+// The same check fed with samples the caller computes anyway (the generator): add() every
+// step k = 0..N-1 in order with q, qd, qdd at t = k sigma_s (Trajectory::sample), then
+// report(); the result is check_feasibility's.
+template <int N>
+class FeasibilityCheck {
+ public:
+  FeasibilityCheck();
+  void add(int k, double t_s, const Vec<N>& q, const Vec<N>& qd, const Vec<N>& qdd);
+  FeasibilityReport report(const Trajectory<N>& tr, const std::array<model::JointLimits, N>& limits,
+                           const std::string& file) const;
+
+ private:
+  std::vector<JointReport> joints_;
+  std::array<double, N> scale_q_{}, scale_qd_{}, scale_qdd_{};
+};
+
 #define REPETITA_TRAJECTORY_EXTERN(n)                                                                  \
   extern template struct Trajectory<n>;                                                                \
   extern template Trajectory<n> read<n>(const config::Fields&);                                        \
   extern template void validate<n>(const Trajectory<n>&, double, const std::string&);                  \
   extern template int n_steps<n>(const Trajectory<n>&, double);                                        \
   extern template FeasibilityReport check_feasibility<n>(const Trajectory<n>&, double,                 \
-                                                         const std::array<model::JointLimits, n>&, const std::string&);
+                                                         const std::array<model::JointLimits, n>&, const std::string&); \
+  extern template class FeasibilityCheck<n>;
 REPETITA_HOST_JOINT_COUNTS(REPETITA_TRAJECTORY_EXTERN)
 #undef REPETITA_TRAJECTORY_EXTERN
 
