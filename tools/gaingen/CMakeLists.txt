@@ -10,11 +10,12 @@ add_library(repetita_gaingen
 add_library(repetita::gaingen ALIAS repetita_gaingen)
 target_include_directories(repetita_gaingen PUBLIC include)
 find_package(ZLIB REQUIRED)  # the table's CRC-32 (data_crc32), table-driven
+find_package(Threads REQUIRED)  # emit and the loop check use the second core
 target_link_libraries(repetita_gaingen
   PUBLIC repetita::model repetita_trajectory repetita_firmware_headers Eigen3::Eigen
   PRIVATE repetita_firmware repetita_firmware_testing nlohmann_json::nlohmann_json
           repetita_can_codec  # the [bus] kind check: the codec's bus-load counters
-          ZLIB::ZLIB)
+          ZLIB::ZLIB Threads::Threads)
 repetita_warnings(repetita_gaingen)
 # The generator is a build tool that runs at every table rebuild: compile it optimised
 # even in Debug (sanitizers stay on), as LLVM does with its tablegen. -O0 Eigen makes the

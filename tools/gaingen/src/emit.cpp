@@ -8,6 +8,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <future>
 #include <sstream>
 #include <stdexcept>
 #include <string_view>
@@ -72,6 +73,30 @@ std::string emit_header(const std::string& symbol, int joints) {
   return os.str();
 }
 
+// Rows [begin, end) of kSteps.
+template <int n>
+void append_step_rows(std::string& os, const std::vector<fw::TableStep<n>>& steps, std::size_t begin, std::size_t end,
+                      std::uint32_t stride) {
+  for (std::size_t i = begin; i < end; ++i) {
+    const fw::TableStep<n>& s = steps[i];
+    os += "    {";
+    row(os, "q_d", s.q_d_rad, n);
+    os += ", ";
+    row(os, "qd_d", s.qd_d_radps, n);
+    os += ",\n     ";
+    row(os, "K", s.K, n * 2 * n);
+    os += ",\n     ";
+    row(os, "V_d", s.V_d_v, n);
+    os += ", ";
+    row(os, "pinvB", s.pinvB_lower, n * n);
+    os += ",\n     ";
+    row(os, "A", s.A_lower, n * n);
+    os += ",\n     ";
+    row(os, "B", s.B_lower, n * n);
+    os += "},  // k = " + std::to_string(i * stride) + "\n";
+  }
+}
+
 template <int n>
 std::string emit_table(const fw::TableHeader<n>& h, const std::vector<fw::TableStep<n>>& steps,
                        const std::string& name, const std::string& symbol, const std::string& comment) {
@@ -117,24 +142,20 @@ std::string emit_table(const fw::TableHeader<n>& h, const std::vector<fw::TableS
   }
   os += "};\n\n"
         "const repetita::fw::TableStep<" + N + "> kSteps[" + std::to_string(steps.size()) + "] = {\n";
-  for (std::size_t i = 0; i < steps.size(); ++i) {
-    const fw::TableStep<n>& s = steps[i];
-    os += "    {";
-    row(os, "q_d", s.q_d_rad, n);
-    os += ", ";
-    row(os, "qd_d", s.qd_d_radps, n);
-    os += ",\n     ";
-    row(os, "K", s.K, n * 2 * n);
-    os += ",\n     ";
-    row(os, "V_d", s.V_d_v, n);
-    os += ", ";
-    row(os, "pinvB", s.pinvB_lower, n * n);
-    os += ",\n     ";
-    row(os, "A", s.A_lower, n * n);
-    os += ",\n     ";
-    row(os, "B", s.B_lower, n * n);
-    os += "},  // k = " + std::to_string(i * h.stride) + "\n";
+  // The rows are independent: a large table formats its second half on another thread
+  // (the same text, appended in order; most of the CLI's emit time is the float literals).
+  const std::size_t half = steps.size() >= 256 ? steps.size() / 2 : steps.size();
+  std::future<std::string> rest;
+  if (half < steps.size()) {
+    rest = std::async(std::launch::async, [&] {
+      std::string tail;
+      tail.reserve((steps.size() - half) * (160 + 16 * fw::table_step_floats(n)));
+      append_step_rows<n>(tail, steps, half, steps.size(), h.stride);
+      return tail;
+    });
   }
+  append_step_rows<n>(os, steps, 0, half, h.stride);
+  if (rest.valid()) os += rest.get();
   os += "};\n\n"
         "}  // namespace\n\n"
         "extern const repetita::fw::GainTable<" + N + "> " + symbol + " = {&kHeader, kSteps, \"" + name + "\"};\n\n"

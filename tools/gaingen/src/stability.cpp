@@ -8,6 +8,8 @@
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include <algorithm>
+#include <future>
+#include <utility>
 #include <stdexcept>
 
 namespace repetita::gaingen {
@@ -110,23 +112,28 @@ std::vector<LoopStability> check_loop_stability(const GeneratedTable<N>& table, 
   TableHeader<N> unlimited = table.header;
   unlimited.v_max_v = 1e30f;  // the linear loop: no clamp
   const GainTable<N> view{&unlimited, table.steps.data(), table.name.c_str()};
-  Controller<N> ctl;
   fw::Settings settings;
   settings.check_deadline = false;
-  if (ctl.init(view, settings) != fw::TableError::kOk) throw std::runtime_error(table.name + ": stability check: table rejected");
   const std::uint32_t n = table.header.n_steps;
-  State<N> probe = ctl.state();
-  const int plant_dim = 3 * N + (delay ? N : 0);  // [e, ed, u~] and, for a late drive, the pending u
-  const int dim = plant_dim + loop_state_size<N>(probe);
   // The loop changes slowly along the trajectory: check at most 100 stored steps
   // (loop_check_every). Each point costs ~40 ticks and an eigenvalue problem.
   const auto every = static_cast<std::uint32_t>(loop_check_every(table.header));
+  std::vector<std::pair<double, std::uint32_t>> points;  // (inductance scale, k)
+  for (double scale : inductance_scales)
+    for (std::uint32_t k = 0; k < n; k += every) points.emplace_back(scale, k);
 
-  std::vector<LoopStability> out;
-  for (double scale : inductance_scales) {
-    LoopStability r;
-    r.inductance_scale = scale;
-    for (std::uint32_t k = 0; k < n; k += every) {
+  // The spectral radius of the loop over one period at each point, points [begin, end)
+  // on one controller (each thread its own: tick() changes its state).
+  std::vector<double> rho(points.size(), 0.0);
+  const auto check_points = [&](std::size_t begin, std::size_t end) {
+    Controller<N> ctl;
+    if (ctl.init(view, settings) != fw::TableError::kOk) throw std::runtime_error(table.name + ": stability check: table rejected");
+    State<N> probe = ctl.state();
+    const int plant_dim = 3 * N + (delay ? N : 0);  // [e, ed, u~] and, for a late drive, the pending u
+    const int dim = plant_dim + loop_state_size<N>(probe);
+    for (std::size_t p = begin; p < end; ++p) {
+      const double scale = points[p].first;
+      const std::uint32_t k = points[p].second;
       const StepDetail<N>& detail = detail_at(k);
       const DiscretePlant plant = discretise(detail, cfg.nominal, scale, cfg.sigma_s);
       TableStep<N> now;
@@ -137,7 +144,6 @@ std::vector<LoopStability> check_loop_stability(const GeneratedTable<N>& table, 
       State<N> base = ctl.state();  // configured for the table's variant
       base.started = true;
       base.last_timestamp_ns = 1u;  // the model of step k-1 is the table's at phase k-1
-
       // One period of the loop from state s.
       const auto step = [&](const VecX& s) {
         State<N> st = base;
@@ -175,10 +181,26 @@ std::vector<LoopStability> check_loop_stability(const GeneratedTable<N>& table, 
         e(i) = 1.0;  // the map is affine: a unit probe is exact up to float32 rounding
         phi.col(i) = step(e) - f0;
       }
-      const double rho = Eigen::EigenSolver<MatX>(phi, false).eigenvalues().cwiseAbs().maxCoeff();
-      if (rho > r.max_spectral_radius) {
-        r.max_spectral_radius = rho;
-        r.worst_t_s = detail.t_s;
+      rho[p] = Eigen::EigenSolver<MatX>(phi, false).eigenvalues().cwiseAbs().maxCoeff();
+    }
+  };
+  // Two threads when there is enough to share (the CLI's check: 100 points); the verdict
+  // is reduced in point order below, as one loop would.
+  const std::size_t half = points.size() >= 16 ? points.size() / 2 : points.size();
+  std::future<void> rest;
+  if (half < points.size()) rest = std::async(std::launch::async, check_points, half, points.size());
+  check_points(0, half);
+  if (rest.valid()) rest.get();
+
+  std::vector<LoopStability> out;
+  std::size_t p = 0;
+  for (double scale : inductance_scales) {
+    LoopStability r;
+    r.inductance_scale = scale;
+    for (std::uint32_t k = 0; k < n; k += every, ++p) {
+      if (rho[p] > r.max_spectral_radius) {
+        r.max_spectral_radius = rho[p];
+        r.worst_t_s = detail_at(k).t_s;
       }
     }
     out.push_back(r);
