@@ -13,7 +13,9 @@
 // step of period j repeats period j-1 exactly (the same operations on the same values),
 // and period j+1 repeats period j. The rest of period j is then the stored one and period
 // j+1 needs no arithmetic: its residual is exactly 0. (The paper's table: period 3
-// meets period 2 at k = 1818 of 20 000, so 41 818 steps instead of 60 000.)
+// meets period 2 at k = 8159 of 20 000, so 48 160 steps instead of 60 000; where it
+// meets depends on the last bits of the arithmetic: 41 819 steps with the general
+// full-matrix steps.)
 #pragma once
 
 #include "repetita/gaingen/riccati.hpp"

@@ -3,6 +3,7 @@
 #include "periods.hpp"
 
 #include <Eigen/Cholesky>
+#include <Eigen/LU>
 
 #include <algorithm>
 #include <limits>
@@ -38,13 +39,10 @@ GainMat<N> gain(const StateMat<N>& p, const ErrorSystem<N>& sys, const Mat<N>& R
   GainMat<N> rhs;
   rhs.template leftCols<N>() = X.template leftCols<N>();
   rhs.template rightCols<N>() = sys.sigma * X.template leftCols<N>() + X.template rightCols<N>() * sys.A_lower;
-  const Eigen::LLT<Mat<N>> llt(S);
-  if (llt.info() != Eigen::Success) return S.ldlt().solve(rhs);  // not numerically PD (extreme weights)
-  // Column by column: Eigen solves a matrix right-hand side with its blocked (packing)
-  // triangular solver, several times the cost of 2N vector solves at this size.
-  GainMat<N> G;
-  for (int j = 0; j < 2 * N; ++j) G.col(j) = llt.solve(rhs.col(j));
-  return G;
+  // S is SPD and S >= R (R PD): its explicit inverse (Eigen's closed form for N <= 4:
+  // cofactors and one division; LU beyond) turns the solve into 2N independent dot
+  // products instead of 2N chains of substitutions, each with its divisions.
+  return S.inverse() * rhs;
 }
 
 // Joseph form on the structured system: A - B G = [I, sI; C], C = [0, A2] - B2 G, so

@@ -29,9 +29,10 @@ struct RiccatiResult {
 // The linearised error system of eq. (16) in the form the generator builds it:
 // A_k = [I, sigma I; 0, A_lower], B_k = [0; B_lower] (N x N blocks). The steps below that
 // take it compute the same Joseph-form updates as the general ones, with the zero and
-// identity blocks left out of the products and (R + B^T p B) solved by Cholesky (LLT;
-// SPD as R is PD): about half the arithmetic, rounded in another order (the last bits of
-// K and p differ from the general steps', ~1e-15 relative).
+// identity blocks left out of the products and (R + B^T p B), SPD as R is PD, applied as
+// its explicit inverse: about half the arithmetic and no chains of substitutions, rounded
+// in another order (the last bits of K and p differ from the general steps', ~1e-15
+// relative).
 template <int N>
 struct ErrorSystem {
   double sigma = 0.0;
