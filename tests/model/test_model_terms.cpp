@@ -134,3 +134,25 @@ TEST_CASE("g(q) is the gradient of the potential energy", "[model]") {
     CHECK((grad - model::g(p, q)).norm() <= 1e-7 * model::g(p, q).norm() + 1e-7);
   }
 }
+
+TEST_CASE("the plant's one-pass D and C qd + g equal D, C, g of the closed form", "[model]") {
+  // inertia_subtracting_bias has its own closed form (C qd without C, sin/cos of q2 + q3
+  // from the sum formulas): the same terms up to rounding, also with off-axis COMs.
+  RobotParams p = test::paper_robot();
+  p.links[1].com_m(1) = 0.03;
+  p.links[2].com_m(1) = -0.02;
+  p.links[2].com_m(2) = 0.01;
+  p.links[2].inertia_kgm2(0, 2) = p.links[2].inertia_kgm2(2, 0) = 0.002;
+  p.links[2].inertia_kgm2(1, 2) = p.links[2].inertia_kgm2(2, 1) = -0.001;
+  std::mt19937_64 rng(41);
+  for (int s = 0; s < 200; ++s) {
+    const Vec3 q = test::uniform_vec(rng, -3.0, 3.0), qd = test::uniform_vec(rng, -3.0, 3.0);
+    const Vec3 rhs0 = test::uniform_vec(rng, -5.0, 5.0);
+    Vec3 rhs = rhs0;
+    const Mat3 D = model::inertia_subtracting_bias(p, q, qd, rhs);
+    const Mat3 D_ref = model::D(p, q);
+    const Vec3 bias_ref = model::C(p, q, qd) * qd + model::g(p, q);
+    CHECK((D - D_ref).norm() <= 1e-13 * D_ref.norm());
+    CHECK((rhs0 - rhs - bias_ref).norm() <= 1e-12 * (bias_ref.norm() + rhs0.norm()));
+  }
+}

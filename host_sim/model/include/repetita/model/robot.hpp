@@ -80,7 +80,8 @@ template <int J>
 RigidBodyTerms<J> rigid_body_terms(const RobotParams<J>& p, const Vec<J>& q, const Vec<J>& qd);
 // The true plant's hot path, for D qdd = rhs - (C qd + g): subtracts C qd + g from
 // `rhs` and returns D, from one pass over the model (the chain's recursive Newton-Euler
-// gives C qd + g at once; the closed form subtracts C qd, then g, as it always did).
+// gives C qd + g at once; the closed form computes C qd without forming C, in fewer
+// operations than D, C, g below: the same terms up to rounding, robot.cpp).
 template <int J>
 Mat<J> inertia_subtracting_bias(const RobotParams<J>& p, const Vec<J>& q, const Vec<J>& qd, Vec<J>& rhs);
 template <int J>
