@@ -29,6 +29,9 @@ Plant<N>::Plant(model::RobotParams<N> true_params, PlantOptions options, const V
   Jm_over_r2_ = per_motor(p_, [](const model::Motor& m) { return m.J_m / (m.r * m.r); });
   Bm_over_r2_ = per_motor(p_, [](const model::Motor& m) { return m.B_m / (m.r * m.r); });
   Ra_ = per_motor(p_, [](const model::Motor& m) { return m.R_a; });
+  Km_over_rRa_ = Km_over_r_.cwiseQuotient(Ra_);
+  damping_ = Bm_over_r2_;
+  if (!options.open_circuit && !options.inductance) damping_ += Km_over_rRa_.cwiseProduct(Kb_over_r_);
   r_ = per_motor(p_, [](const model::Motor& m) { return m.r; });
   coulomb_pos_ = per_motor(p_, [](const model::Motor& m) { return m.coulomb_pos_Nm; });
   coulomb_neg_ = per_motor(p_, [](const model::Motor& m) { return m.coulomb_neg_Nm; });
@@ -73,24 +76,31 @@ Vec<N> Plant<N>::current(const State<N>& x, const Vec<N>& u_v) const {
   return (u_v - Kb_over_r_.cwiseProduct(x.qd_radps)).cwiseQuotient(Ra_);  // eq. (1), d = 0
 }
 
+// The motor torque at the joint, K_m/r i - B_m/r^2 qd, is drive - damping .* qd. With the
+// current from eq. (1) (d = 0), i = (u - K_b/r qd) / R_a: drive = K_m/(r R_a) u, fixed over a
+// step, and damping = K_m K_b/(r^2 R_a) + B_m/r^2. With inductance, drive = K_m/r i_a.
 template <int N>
-typename Plant<N>::Deriv Plant<N>::derivative(const State<N>& x, const Vec<N>& u_v) const {
+Vec<N> Plant<N>::drive(const Vec<N>& u_v) const {
+  if (opt_.open_circuit || opt_.inductance) return Vec<N>::Zero();
+  return Km_over_rRa_.cwiseProduct(u_v);
+}
+
+template <int N>
+typename Plant<N>::Deriv Plant<N>::derivative(const State<N>& x, const Vec<N>& u_v, const Vec<N>& drive_nm) const {
   // Torque balance divided by r (joint side), symmetric positive definite:
   // (D + J_m/r^2) qdd = (K_m/r) i - (B_m/r^2) qd - C qd - g.
   const Vec<N>& q = x.q_rad;
   const Vec<N>& qd = x.qd_radps;
-  const Vec<N> i = current(x, u_v);
-  Vec<N> rhs = Km_over_r_.cwiseProduct(i) - Bm_over_r2_.cwiseProduct(qd);
+  const bool di = opt_.inductance && !opt_.open_circuit;
+  Vec<N> rhs = drive_nm - damping_.cwiseProduct(qd);
+  if (di) rhs += Km_over_r_.cwiseProduct(x.i_a);
   Mat<N> H = model::inertia_subtracting_bias(p_, q, qd, rhs);  // rhs -= C qd + g
   H.diagonal() += Jm_over_r2_;
   if (coulomb_) rhs -= coulomb_joint_torque(qd);
   Deriv d;
   d.qd = qd;
-  d.qdd = H.ldlt().solve(rhs);
-  d.di = Vec<N>::Zero();
-  if (opt_.inductance && !opt_.open_circuit) {
-    d.di = (u_v - Ra_.cwiseProduct(x.i_a) - Kb_over_r_.cwiseProduct(qd)).cwiseQuotient(La_);
-  }
+  d.qdd = H.llt().solve(rhs);  // Cholesky: H is SPD, no pivoting needed
+  if (di) d.di = (u_v - Ra_.cwiseProduct(x.i_a) - Kb_over_r_.cwiseProduct(qd)).cwiseQuotient(La_);
   return d;
 }
 
@@ -103,22 +113,25 @@ void Plant<N>::step(const Vec<N>& V_v, const Vec<N>& xi_v, double dt_s) {
     pending_V_v_ = V_v;
   }
   const Vec<N> u = applied + xi_v;
+  const Vec<N> dr = drive(u);
   const double h = dt_s / opt_.substeps;
-  const auto add = [](const State<N>& x, const Deriv& d, double s) {
+  // The current is a state only with inductance; otherwise i_a stays as it is (zero).
+  const bool di = opt_.inductance && !opt_.open_circuit;
+  const auto add = [di](const State<N>& x, const Deriv& d, double s) {
     State<N> y;
     y.q_rad = x.q_rad + s * d.qd;
     y.qd_radps = x.qd_radps + s * d.qdd;
-    y.i_a = x.i_a + s * d.di;
+    if (di) y.i_a = x.i_a + s * d.di;
     return y;
   };
   for (int k = 0; k < opt_.substeps; ++k) {
-    const Deriv k1 = derivative(x_, u);
-    const Deriv k2 = derivative(add(x_, k1, 0.5 * h), u);
-    const Deriv k3 = derivative(add(x_, k2, 0.5 * h), u);
-    const Deriv k4 = derivative(add(x_, k3, h), u);
+    const Deriv k1 = derivative(x_, u, dr);
+    const Deriv k2 = derivative(add(x_, k1, 0.5 * h), u, dr);
+    const Deriv k3 = derivative(add(x_, k2, 0.5 * h), u, dr);
+    const Deriv k4 = derivative(add(x_, k3, h), u, dr);
     x_.q_rad += h / 6.0 * (k1.qd + 2.0 * k2.qd + 2.0 * k3.qd + k4.qd);
     x_.qd_radps += h / 6.0 * (k1.qdd + 2.0 * k2.qdd + 2.0 * k3.qdd + k4.qdd);
-    x_.i_a += h / 6.0 * (k1.di + 2.0 * k2.di + 2.0 * k3.di + k4.di);
+    if (di) x_.i_a += h / 6.0 * (k1.di + 2.0 * k2.di + 2.0 * k3.di + k4.di);
   }
   t_s_ += dt_s;
   last_u_v_ = u;
@@ -128,7 +141,10 @@ template <int N>
 Vec<N> Plant<N>::current_a() const { return current(x_, last_u_v_); }
 
 template <int N>
-Vec<N> Plant<N>::acceleration(const Vec<N>& V_v, const Vec<N>& xi_v) const { return derivative(x_, V_v + xi_v).qdd; }
+Vec<N> Plant<N>::acceleration(const Vec<N>& V_v, const Vec<N>& xi_v) const {
+  const Vec<N> u = V_v + xi_v;
+  return derivative(x_, u, drive(u)).qdd;
+}
 
 template <int N>
 double Plant<N>::energy_j() const {

@@ -86,7 +86,8 @@ class Plant {
   struct Deriv {
     Vec<N> qd, qdd, di;
   };
-  Deriv derivative(const State<N>& x, const Vec<N>& u_v) const;
+  Vec<N> drive(const Vec<N>& u_v) const;
+  Deriv derivative(const State<N>& x, const Vec<N>& u_v, const Vec<N>& drive_nm) const;
   Vec<N> current(const State<N>& x, const Vec<N>& u_v) const;
   Vec<N> coulomb_joint_torque(const Vec<N>& qd) const;
 
@@ -97,6 +98,7 @@ class Plant {
   Vec<N> last_u_v_ = Vec<N>::Zero();
   Vec<N> pending_V_v_ = Vec<N>::Zero();  // the command a delayed drive applies next
   Vec<N> Kb_over_r_, Km_over_r_, Jm_over_r2_, Bm_over_r2_, Ra_, La_;
+  Vec<N> Km_over_rRa_, damping_;  // see Plant::drive
   Vec<N> coulomb_pos_, coulomb_neg_, r_;
   bool coulomb_ = false;  // some motor has Coulomb friction
 };
