@@ -28,7 +28,7 @@ void BM_SilSim2(benchmark::State& state) {
 BENCHMARK(BM_SilSim2)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
 // The plant of sim2 driven by the table's feed-forward V_d (eq. 10) for 40 001 ticks:
-// 1.6 M derivative evaluations (2 sin/cos pairs and one 3x3 Cholesky solve each).
+// 1.6 M derivative evaluations (2 sin/cos pairs and one 3x3 solve by cofactors each).
 void BM_PlantSim2(benchmark::State& state) {
   const auto sc = repetita::scenario::load_scenario<3>(std::string(REPETITA_SOURCE_DIR) + "/gains/sim2.toml");
   const auto table = repetita::sil::scenario_table<3>(sc);

@@ -1,6 +1,7 @@
 #include "repetita/sim/plant.hpp"
 
 #include <Eigen/Cholesky>
+#include <Eigen/LU>
 
 #include <cmath>
 #include <stdexcept>
@@ -99,7 +100,11 @@ typename Plant<N>::Deriv Plant<N>::derivative(const State<N>& x, const Vec<N>& u
   if (coulomb_) rhs -= coulomb_joint_torque(qd);
   Deriv d;
   d.qd = qd;
-  d.qdd = H.llt().solve(rhs);  // Cholesky: H is SPD, no pivoting needed
+  if constexpr (N <= 4) {
+    d.qdd = H.inverse() * rhs;  // Eigen's closed-form cofactor inverse for small fixed sizes
+  } else {
+    d.qdd = H.llt().solve(rhs);  // Cholesky: H is SPD, no pivoting needed
+  }
   if (di) d.di = (u_v - Ra_.cwiseProduct(x.i_a) - Kb_over_r_.cwiseProduct(qd)).cwiseQuotient(La_);
   return d;
 }
