@@ -160,56 +160,86 @@ Vec3 gravity(const RobotParams<3>& p, const Geometry& G) {
   return Vec3(0.0, p.g_mps2 * (m2 * G.rho2 + m3 * G.rho3), p.g_mps2 * m3 * G.kappa3);
 }
 
+}  // namespace
+
 // The plant's hot path (1.6 M evaluations in a 40 s run with 10 RK4 sub-steps): D and
 // C qd + g of the functions above in one pass, with less work and other rounding:
 // - sin and cos of q2 + q3 from the sum formulas (two sin/cos pairs instead of three);
 // - only the entries of dD/dq2 = A and dD/dq3 = B that are not zero (A11 = A12 = A22 =
-//   B22 = 0, B01 = B02 = A02) and the parameter-only parts of D summed first;
+//   B22 = 0, B01 = B02 = A02) and the parameter-only parts of D summed once;
 // - C qd without forming C: summing c_ijk qd_i qd_j over i and j (the first two terms of
 //   c_ijk give the same sum) gives (C qd)_k = (dD/dt qd)_k - qd' (dD/dq_k) qd / 2, with
 //   dD/dt = A qd2 + B qd3 (dD/dq1 = 0).
-Mat3 closed_form_subtracting_bias(const RobotParams<3>& p, const Vec3& q, const Vec3& qd, Vec3& rhs) {
+ClosedFormArm::ClosedFormArm(const RobotParams<3>& p) {
+  if (!p.closed_form) throw std::invalid_argument("ClosedFormArm: " + p.file + " is not the paper's geometry");
   const auto& L1 = p.links[0];
   const auto& L2 = p.links[1];
   const auto& L3 = p.links[2];
-  const double m1 = L1.mass_kg, m2 = L2.mass_kg, m3 = L3.mass_kg;
-  const double x1 = L1.com_m(0), z1 = L1.com_m(2), z2 = L2.com_m(2), z3 = L3.com_m(2);
+  const double m1 = L1.mass_kg, x1 = L1.com_m(0), z1 = L1.com_m(2), z2 = L2.com_m(2), z3 = L3.com_m(2);
   const Mat3& I1 = L1.inertia_kgm2;
   const Mat3& I2 = L2.inertia_kgm2;
   const Mat3& I3 = L3.inertia_kgm2;
-  const double a2 = p.dh[1].a_m;
-  const double u2 = a2 + L2.com_m(0), y2 = L2.com_m(1);
-  const double u3 = p.dh[2].a_m + L3.com_m(0), y3 = L3.com_m(1);
+  m2_ = L2.mass_kg;
+  m3_ = L3.mass_kg;
+  a2_ = p.dh[1].a_m;
+  u2_ = a2_ + L2.com_m(0);
+  y2_ = L2.com_m(1);
+  u3_ = p.dh[2].a_m + L3.com_m(0);
+  y3_ = L3.com_m(1);
+  m2z2_ = m2_ * z2;
+  m3z3_ = m3_ * z3;
+  m3a2_ = m3_ * a2_;
+  g_ = p.g_mps2;
+  g_m3_ = p.g_mps2 * m3_;
+  d00_ = I1(1, 1) + m1 * (x1 * x1 + z1 * z1) + m2z2_ * z2 + m3z3_ * z3;
+  d22_ = I3(2, 2) + m3_ * (u3_ * u3_ + y3_ * y3_);
+  d11_ = I2(2, 2) + m2_ * (u2_ * u2_ + y2_ * y2_) + d22_;
+  i2xx_ = I2(0, 0);
+  i2yy_ = I2(1, 1);
+  i2xy2_ = 2.0 * I2(0, 1);
+  i2xz_ = I2(0, 2);
+  i2yz_ = I2(1, 2);
+  i2dt_ = 2.0 * (I2(0, 0) - I2(1, 1));
+  i3xx_ = I3(0, 0);
+  i3yy_ = I3(1, 1);
+  i3xy2_ = 2.0 * I3(0, 1);
+  i3xz_ = I3(0, 2);
+  i3yz_ = I3(1, 2);
+  i3dt_ = 2.0 * (I3(0, 0) - I3(1, 1));
+}
 
+Mat3 ClosedFormArm::inertia_subtracting_bias(const Vec3& q, const Vec3& qd, Vec3& rhs) const {
   const double s2 = std::sin(q(1)), c2 = std::cos(q(1));
   const double s3 = std::sin(q(2)), c3 = std::cos(q(2));
   const double s23 = s2 * c3 + c2 * s3, c23 = c2 * c3 - s2 * s3;
-  const double rho2 = c2 * u2 - s2 * y2, sigma2 = s2 * u2 + c2 * y2;
-  const double kappa3 = c23 * u3 - s23 * y3, tau3 = s23 * u3 + c23 * y3;
-  const double rho3 = a2 * c2 + kappa3, sigma3 = a2 * s2 + tau3;
-  const double e3 = u3 * c3 - y3 * s3, e3_3 = -(u3 * s3 + y3 * c3);
-  const double m2z2 = m2 * z2, m3z3 = m3 * z3, m3a2 = m3 * a2;
-  const double i3_23 = I3(0, 2) * s23 + I3(1, 2) * c23;
-  const double d22 = I3(2, 2) + m3 * (u3 * u3 + y3 * y3);
+  const double rho2 = c2 * u2_ - s2 * y2_, sigma2 = s2 * u2_ + c2 * y2_;
+  const double kappa3 = c23 * u3_ - s23 * y3_, tau3 = s23 * u3_ + c23 * y3_;
+  const double rho3 = a2_ * c2 + kappa3, sigma3 = a2_ * s2 + tau3;
+  const double e3 = u3_ * c3 - y3_ * s3, e3_3 = -(u3_ * s3 + y3_ * c3);
+  const double i3_23 = i3xz_ * s23 + i3yz_ * c23;
+  // rot_z0 and rot_z0_dt above, with 2 Ixy and 2 (Ixx - Iyy) formed once (the same
+  // operations in the same order as before the parameter-only parts were cached).
+  const double rot2 = i2xx_ * s2 * s2 + i2yy_ * c2 * c2 + i2xy2_ * s2 * c2;
+  const double rot3 = i3xx_ * s23 * s23 + i3yy_ * c23 * c23 + i3xy2_ * s23 * c23;
+  const double rot2_dt = i2dt_ * s2 * c2 + i2xy2_ * (c2 * c2 - s2 * s2);
+  const double rot3_dt = i3dt_ * s23 * c23 + i3xy2_ * (c23 * c23 - s23 * s23);
 
   Mat3 D;
-  D(0, 0) = I1(1, 1) + m1 * (x1 * x1 + z1 * z1) + m2z2 * z2 + m3z3 * z3 + rot_z0(I2, s2, c2) + m2 * rho2 * rho2 +
-            rot_z0(I3, s23, c23) + m3 * rho3 * rho3;
-  D(0, 1) = I2(0, 2) * s2 + I2(1, 2) * c2 - m2z2 * sigma2 + i3_23 - m3z3 * sigma3;
-  D(0, 2) = i3_23 - m3z3 * tau3;
-  D(1, 1) = I2(2, 2) + m2 * (u2 * u2 + y2 * y2) + d22 + m3a2 * (a2 + 2.0 * e3);
-  D(1, 2) = d22 + m3a2 * e3;
-  D(2, 2) = d22;
+  D(0, 0) = d00_ + rot2 + m2_ * rho2 * rho2 + rot3 + m3_ * rho3 * rho3;
+  D(0, 1) = i2xz_ * s2 + i2yz_ * c2 - m2z2_ * sigma2 + i3_23 - m3z3_ * sigma3;
+  D(0, 2) = i3_23 - m3z3_ * tau3;
+  D(1, 1) = d11_ + m3a2_ * (a2_ + 2.0 * e3);
+  D(1, 2) = d22_ + m3a2_ * e3;
+  D(2, 2) = d22_;
   D(1, 0) = D(0, 1);
   D(2, 0) = D(0, 2);
   D(2, 1) = D(1, 2);
 
-  const double d13 = I3(0, 2) * c23 - I3(1, 2) * s23 - m3z3 * kappa3;  // A02 = B01 = B02
-  const double A00 = rot_z0_dt(I2, s2, c2) - 2.0 * m2 * rho2 * sigma2 + rot_z0_dt(I3, s23, c23) -
-                     2.0 * m3 * rho3 * sigma3;
-  const double A01 = I2(0, 2) * c2 - I2(1, 2) * s2 - m2z2 * rho2 + I3(0, 2) * c23 - I3(1, 2) * s23 - m3z3 * rho3;
-  const double B00 = rot_z0_dt(I3, s23, c23) - 2.0 * m3 * rho3 * tau3;
-  const double B12 = m3a2 * e3_3, B11 = 2.0 * B12;
+  const double d13 = i3xz_ * c23 - i3yz_ * s23 - m3z3_ * kappa3;  // A02 = B01 = B02
+  const double A00 = rot2_dt - 2.0 * m2_ * rho2 * sigma2 + rot3_dt - 2.0 * m3_ * rho3 * sigma3;
+  const double A01 = i2xz_ * c2 - i2yz_ * s2 - m2z2_ * rho2 + i3xz_ * c23 - i3yz_ * s23 - m3z3_ * rho3;
+  const double B00 = rot3_dt - 2.0 * m3_ * rho3 * tau3;
+  const double B12 = m3a2_ * e3_3, B11 = 2.0 * B12;
 
   const double qd1 = qd(0), qd2 = qd(1), qd3 = qd(2);
   const double qd23 = qd2 + qd3;
@@ -218,14 +248,12 @@ Mat3 closed_form_subtracting_bias(const RobotParams<3>& p, const Vec3& q, const 
   const double T11 = B11 * qd3, T12 = B12 * qd3;
   const double qAq = A00 * qd1 * qd1 + 2.0 * qd1 * (A01 * qd2 + d13 * qd3);
   const double qBq = B00 * qd1 * qd1 + 2.0 * qd1 * d13 * qd23 + B11 * qd2 * qd2 + 2.0 * B12 * qd2 * qd3;
-  const double g0 = p.g_mps2;
   rhs(0) -= T00 * qd1 + T01 * qd2 + T02 * qd3;
-  rhs(1) -= T01 * qd1 + T11 * qd2 + T12 * qd3 - 0.5 * qAq + g0 * (m2 * rho2 + m3 * rho3);
-  rhs(2) -= T02 * qd1 + T12 * qd2 - 0.5 * qBq + g0 * m3 * kappa3;
+  rhs(1) -= T01 * qd1 + T11 * qd2 + T12 * qd3 - 0.5 * qAq + g_ * (m2_ * rho2 + m3_ * rho3);
+  rhs(2) -= T02 * qd1 + T12 * qd2 - 0.5 * qBq + g_m3_ * kappa3;
   return D;
 }
 
-}  // namespace
 
 // ---------------------------------------------------------------------------------------
 // Loader.
@@ -525,7 +553,7 @@ template <int J>
 Mat<J> inertia_subtracting_bias(const RobotParams<J>& p, const Vec<J>& q, const Vec<J>& qd, Vec<J>& rhs) {
   if constexpr (J == 3) {
     if (p.closed_form) {
-      return closed_form_subtracting_bias(p, q, qd, rhs);
+      return ClosedFormArm(p).inertia_subtracting_bias(q, qd, rhs);
     }
   }
   const auto t = p.chain->inertia_and_bias(q, qd);

@@ -51,6 +51,9 @@ Plant<N>::Plant(model::RobotParams<N> true_params, PlantOptions options, const V
   if (opt_.inductance && !(La_.minCoeff() > 0.0)) {
     throw std::invalid_argument("Plant: inductance modelled but some motor has L_a <= 0");
   }
+  if constexpr (N == 3) {
+    if (p_.closed_form) closed_form_ = std::make_shared<const model::ClosedFormArm>(p_);
+  }
   x_.q_rad = q0_rad;
   x_.qd_radps = qd0_radps;
   if (opt_.inductance && !opt_.open_circuit) x_.i_a = -Kb_over_r_.cwiseProduct(qd0_radps).cwiseQuotient(Ra_);
@@ -95,11 +98,15 @@ typename Plant<N>::Deriv Plant<N>::derivative(const State<N>& x, const Vec<N>& u
   const bool di = opt_.inductance && !opt_.open_circuit;
   Vec<N> rhs = drive_nm - damping_.cwiseProduct(qd);
   if (di) rhs += Km_over_r_.cwiseProduct(x.i_a);
-  Mat<N> H = model::inertia_subtracting_bias(p_, q, qd, rhs);  // rhs -= C qd + g
+  Mat<N> H;  // D; rhs -= C qd + g
+  if constexpr (N == 3) {
+    H = closed_form_ ? closed_form_->inertia_subtracting_bias(q, qd, rhs) : model::inertia_subtracting_bias(p_, q, qd, rhs);
+  } else {
+    H = model::inertia_subtracting_bias(p_, q, qd, rhs);
+  }
   H.diagonal() += Jm_over_r2_;
   if (coulomb_) rhs -= coulomb_joint_torque(qd);
   Deriv d;
-  d.qd = qd;
   if constexpr (N <= 4) {
     d.qdd = H.inverse() * rhs;  // Eigen's closed-form cofactor inverse for small fixed sizes
   } else {
@@ -122,19 +129,23 @@ void Plant<N>::step(const Vec<N>& V_v, const Vec<N>& xi_v, double dt_s) {
   const double h = dt_s / opt_.substeps;
   // The current is a state only with inductance; otherwise i_a stays as it is (zero).
   const bool di = opt_.inductance && !opt_.open_circuit;
-  const auto add = [di](const State<N>& x, const Deriv& d, double s) {
+  // Stage s's dq/dt is its own state's qd (stage 1's is x_'s), so only qdd and di are derived.
+  const auto add = [di, this](const State<N>& ks, const Deriv& d, double s) {
     State<N> y;
-    y.q_rad = x.q_rad + s * d.qd;
-    y.qd_radps = x.qd_radps + s * d.qdd;
-    if (di) y.i_a = x.i_a + s * d.di;
+    y.q_rad = x_.q_rad + s * ks.qd_radps;
+    y.qd_radps = x_.qd_radps + s * d.qdd;
+    if (di) y.i_a = x_.i_a + s * d.di;
     return y;
   };
   for (int k = 0; k < opt_.substeps; ++k) {
     const Deriv k1 = derivative(x_, u, dr);
-    const Deriv k2 = derivative(add(x_, k1, 0.5 * h), u, dr);
-    const Deriv k3 = derivative(add(x_, k2, 0.5 * h), u, dr);
-    const Deriv k4 = derivative(add(x_, k3, h), u, dr);
-    x_.q_rad += h / 6.0 * (k1.qd + 2.0 * k2.qd + 2.0 * k3.qd + k4.qd);
+    const State<N> x2 = add(x_, k1, 0.5 * h);
+    const Deriv k2 = derivative(x2, u, dr);
+    const State<N> x3 = add(x2, k2, 0.5 * h);
+    const Deriv k3 = derivative(x3, u, dr);
+    const State<N> x4 = add(x3, k3, h);
+    const Deriv k4 = derivative(x4, u, dr);
+    x_.q_rad += h / 6.0 * (x_.qd_radps + 2.0 * x2.qd_radps + 2.0 * x3.qd_radps + x4.qd_radps);
     x_.qd_radps += h / 6.0 * (k1.qdd + 2.0 * k2.qdd + 2.0 * k3.qdd + k4.qdd);
     if (di) x_.i_a += h / 6.0 * (k1.di + 2.0 * k2.di + 2.0 * k3.di + k4.di);
   }

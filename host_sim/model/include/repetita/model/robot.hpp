@@ -84,6 +84,19 @@ RigidBodyTerms<J> rigid_body_terms(const RobotParams<J>& p, const Vec<J>& q, con
 // operations than D, C, g below: the same terms up to rounding, robot.cpp).
 template <int J>
 Mat<J> inertia_subtracting_bias(const RobotParams<J>& p, const Vec<J>& q, const Vec<J>& qd, Vec<J>& rhs);
+// The same for the paper's arm (p.closed_form), with the sums of parameters that do not
+// depend on the state formed once: the plant keeps one (1.6 M evaluations a 40 s run).
+class ClosedFormArm {
+ public:
+  explicit ClosedFormArm(const RobotParams<3>& p);
+  Mat3 inertia_subtracting_bias(const Vec3& q, const Vec3& qd, Vec3& rhs) const;
+
+ private:
+  double a2_, u2_, y2_, u3_, y3_, m2_, m3_, m2z2_, m3z3_, m3a2_, g_, g_m3_;
+  double d00_, d11_, d22_;  // parameter-only parts of D00, D11 and D22 (= D12's)
+  double i2xx_, i2yy_, i2xy2_, i2xz_, i2yz_, i2dt_;  // link 2's: 2 Ixy, 2 (Ixx - Iyy)
+  double i3xx_, i3yy_, i3xy2_, i3xz_, i3yz_, i3dt_;
+};
 template <int J>
 Mat<J> D(const RobotParams<J>& p, const Vec<J>& q);
 template <int J>

@@ -15,6 +15,7 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <random>
 #include <vector>
 
@@ -84,7 +85,7 @@ class Plant {
 
  private:
   struct Deriv {
-    Vec<N> qd, qdd, di;
+    Vec<N> qdd, di;  // dq/dt is the stage state's qd
   };
   Vec<N> drive(const Vec<N>& u_v) const;
   Deriv derivative(const State<N>& x, const Vec<N>& u_v, const Vec<N>& drive_nm) const;
@@ -101,6 +102,7 @@ class Plant {
   Vec<N> Km_over_rRa_, damping_;  // see Plant::drive
   Vec<N> coulomb_pos_, coulomb_neg_, r_;
   bool coulomb_ = false;  // some motor has Coulomb friction
+  std::shared_ptr<const model::ClosedFormArm> closed_form_;  // the paper's arm: its terms precomputed
 };
 
 // Piecewise-constant disturbance voltage (docs/design.md §2.5): per motor, level n (held on
