@@ -1,6 +1,7 @@
 #include "repetita/sim/plant.hpp"
 
 #include <Eigen/Cholesky>
+#include <Eigen/LU>
 
 #include <cmath>
 #include <stdexcept>
@@ -29,6 +30,9 @@ Plant<N>::Plant(model::RobotParams<N> true_params, PlantOptions options, const V
   Jm_over_r2_ = per_motor(p_, [](const model::Motor& m) { return m.J_m / (m.r * m.r); });
   Bm_over_r2_ = per_motor(p_, [](const model::Motor& m) { return m.B_m / (m.r * m.r); });
   Ra_ = per_motor(p_, [](const model::Motor& m) { return m.R_a; });
+  Km_over_rRa_ = Km_over_r_.cwiseQuotient(Ra_);
+  damping_ = Bm_over_r2_;
+  if (!options.open_circuit && !options.inductance) damping_ += Km_over_rRa_.cwiseProduct(Kb_over_r_);
   r_ = per_motor(p_, [](const model::Motor& m) { return m.r; });
   coulomb_pos_ = per_motor(p_, [](const model::Motor& m) { return m.coulomb_pos_Nm; });
   coulomb_neg_ = per_motor(p_, [](const model::Motor& m) { return m.coulomb_neg_Nm; });
@@ -46,6 +50,9 @@ Plant<N>::Plant(model::RobotParams<N> true_params, PlantOptions options, const V
   La_ = opt_.inductance_scale * per_motor(p_, [](const model::Motor& m) { return m.L_a; });
   if (opt_.inductance && !(La_.minCoeff() > 0.0)) {
     throw std::invalid_argument("Plant: inductance modelled but some motor has L_a <= 0");
+  }
+  if constexpr (N == 3) {
+    if (p_.closed_form) closed_form_ = std::make_shared<const model::ClosedFormArm>(p_);
   }
   x_.q_rad = q0_rad;
   x_.qd_radps = qd0_radps;
@@ -73,24 +80,39 @@ Vec<N> Plant<N>::current(const State<N>& x, const Vec<N>& u_v) const {
   return (u_v - Kb_over_r_.cwiseProduct(x.qd_radps)).cwiseQuotient(Ra_);  // eq. (1), d = 0
 }
 
+// The motor torque at the joint, K_m/r i - B_m/r^2 qd, is drive - damping .* qd. With the
+// current from eq. (1) (d = 0), i = (u - K_b/r qd) / R_a: drive = K_m/(r R_a) u, fixed over a
+// step, and damping = K_m K_b/(r^2 R_a) + B_m/r^2. With inductance, drive = K_m/r i_a.
 template <int N>
-typename Plant<N>::Deriv Plant<N>::derivative(const State<N>& x, const Vec<N>& u_v) const {
+Vec<N> Plant<N>::drive(const Vec<N>& u_v) const {
+  if (opt_.open_circuit || opt_.inductance) return Vec<N>::Zero();
+  return Km_over_rRa_.cwiseProduct(u_v);
+}
+
+template <int N>
+typename Plant<N>::Deriv Plant<N>::derivative(const State<N>& x, const Vec<N>& u_v, const Vec<N>& drive_nm) const {
   // Torque balance divided by r (joint side), symmetric positive definite:
   // (D + J_m/r^2) qdd = (K_m/r) i - (B_m/r^2) qd - C qd - g.
   const Vec<N>& q = x.q_rad;
   const Vec<N>& qd = x.qd_radps;
-  const Vec<N> i = current(x, u_v);
-  Vec<N> rhs = Km_over_r_.cwiseProduct(i) - Bm_over_r2_.cwiseProduct(qd);
-  Mat<N> H = model::inertia_subtracting_bias(p_, q, qd, rhs);  // rhs -= C qd + g
+  const bool di = opt_.inductance && !opt_.open_circuit;
+  Vec<N> rhs = drive_nm - damping_.cwiseProduct(qd);
+  if (di) rhs += Km_over_r_.cwiseProduct(x.i_a);
+  Mat<N> H;  // D; rhs -= C qd + g
+  if constexpr (N == 3) {
+    H = closed_form_ ? closed_form_->inertia_subtracting_bias(q, qd, rhs) : model::inertia_subtracting_bias(p_, q, qd, rhs);
+  } else {
+    H = model::inertia_subtracting_bias(p_, q, qd, rhs);
+  }
   H.diagonal() += Jm_over_r2_;
   if (coulomb_) rhs -= coulomb_joint_torque(qd);
   Deriv d;
-  d.qd = qd;
-  d.qdd = H.ldlt().solve(rhs);
-  d.di = Vec<N>::Zero();
-  if (opt_.inductance && !opt_.open_circuit) {
-    d.di = (u_v - Ra_.cwiseProduct(x.i_a) - Kb_over_r_.cwiseProduct(qd)).cwiseQuotient(La_);
+  if constexpr (N <= 4) {
+    d.qdd = H.inverse() * rhs;  // Eigen's closed-form cofactor inverse for small fixed sizes
+  } else {
+    d.qdd = H.llt().solve(rhs);  // Cholesky: H is SPD, no pivoting needed
   }
+  if (di) d.di = (u_v - Ra_.cwiseProduct(x.i_a) - Kb_over_r_.cwiseProduct(qd)).cwiseQuotient(La_);
   return d;
 }
 
@@ -103,22 +125,29 @@ void Plant<N>::step(const Vec<N>& V_v, const Vec<N>& xi_v, double dt_s) {
     pending_V_v_ = V_v;
   }
   const Vec<N> u = applied + xi_v;
+  const Vec<N> dr = drive(u);
   const double h = dt_s / opt_.substeps;
-  const auto add = [](const State<N>& x, const Deriv& d, double s) {
+  // The current is a state only with inductance; otherwise i_a stays as it is (zero).
+  const bool di = opt_.inductance && !opt_.open_circuit;
+  // Stage s's dq/dt is its own state's qd (stage 1's is x_'s), so only qdd and di are derived.
+  const auto add = [di, this](const State<N>& ks, const Deriv& d, double s) {
     State<N> y;
-    y.q_rad = x.q_rad + s * d.qd;
-    y.qd_radps = x.qd_radps + s * d.qdd;
-    y.i_a = x.i_a + s * d.di;
+    y.q_rad = x_.q_rad + s * ks.qd_radps;
+    y.qd_radps = x_.qd_radps + s * d.qdd;
+    if (di) y.i_a = x_.i_a + s * d.di;
     return y;
   };
   for (int k = 0; k < opt_.substeps; ++k) {
-    const Deriv k1 = derivative(x_, u);
-    const Deriv k2 = derivative(add(x_, k1, 0.5 * h), u);
-    const Deriv k3 = derivative(add(x_, k2, 0.5 * h), u);
-    const Deriv k4 = derivative(add(x_, k3, h), u);
-    x_.q_rad += h / 6.0 * (k1.qd + 2.0 * k2.qd + 2.0 * k3.qd + k4.qd);
+    const Deriv k1 = derivative(x_, u, dr);
+    const State<N> x2 = add(x_, k1, 0.5 * h);
+    const Deriv k2 = derivative(x2, u, dr);
+    const State<N> x3 = add(x2, k2, 0.5 * h);
+    const Deriv k3 = derivative(x3, u, dr);
+    const State<N> x4 = add(x3, k3, h);
+    const Deriv k4 = derivative(x4, u, dr);
+    x_.q_rad += h / 6.0 * (x_.qd_radps + 2.0 * x2.qd_radps + 2.0 * x3.qd_radps + x4.qd_radps);
     x_.qd_radps += h / 6.0 * (k1.qdd + 2.0 * k2.qdd + 2.0 * k3.qdd + k4.qdd);
-    x_.i_a += h / 6.0 * (k1.di + 2.0 * k2.di + 2.0 * k3.di + k4.di);
+    if (di) x_.i_a += h / 6.0 * (k1.di + 2.0 * k2.di + 2.0 * k3.di + k4.di);
   }
   t_s_ += dt_s;
   last_u_v_ = u;
@@ -128,7 +157,10 @@ template <int N>
 Vec<N> Plant<N>::current_a() const { return current(x_, last_u_v_); }
 
 template <int N>
-Vec<N> Plant<N>::acceleration(const Vec<N>& V_v, const Vec<N>& xi_v) const { return derivative(x_, V_v + xi_v).qdd; }
+Vec<N> Plant<N>::acceleration(const Vec<N>& V_v, const Vec<N>& xi_v) const {
+  const Vec<N> u = V_v + xi_v;
+  return derivative(x_, u, drive(u)).qdd;
+}
 
 template <int N>
 double Plant<N>::energy_j() const {

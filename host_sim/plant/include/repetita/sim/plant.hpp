@@ -15,6 +15,7 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <random>
 #include <vector>
 
@@ -84,9 +85,10 @@ class Plant {
 
  private:
   struct Deriv {
-    Vec<N> qd, qdd, di;
+    Vec<N> qdd, di;  // dq/dt is the stage state's qd
   };
-  Deriv derivative(const State<N>& x, const Vec<N>& u_v) const;
+  Vec<N> drive(const Vec<N>& u_v) const;
+  Deriv derivative(const State<N>& x, const Vec<N>& u_v, const Vec<N>& drive_nm) const;
   Vec<N> current(const State<N>& x, const Vec<N>& u_v) const;
   Vec<N> coulomb_joint_torque(const Vec<N>& qd) const;
 
@@ -97,8 +99,10 @@ class Plant {
   Vec<N> last_u_v_ = Vec<N>::Zero();
   Vec<N> pending_V_v_ = Vec<N>::Zero();  // the command a delayed drive applies next
   Vec<N> Kb_over_r_, Km_over_r_, Jm_over_r2_, Bm_over_r2_, Ra_, La_;
+  Vec<N> Km_over_rRa_, damping_;  // see Plant::drive
   Vec<N> coulomb_pos_, coulomb_neg_, r_;
   bool coulomb_ = false;  // some motor has Coulomb friction
+  std::shared_ptr<const model::ClosedFormArm> closed_form_;  // the paper's arm: its terms precomputed
 };
 
 // Piecewise-constant disturbance voltage (docs/design.md §2.5): per motor, level n (held on
