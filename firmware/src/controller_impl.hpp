@@ -14,6 +14,7 @@
 
 #include <cmath>
 #include <cstddef>
+#include <cstring>
 
 #include "law/current_lag.inl"
 #include "law/disturbance.inl"
@@ -89,6 +90,16 @@ TableError validate(const GainTable<N>& t) {
         !all_finite(s.B_lower, n * n))
       return TableError::kNonFiniteData;
   }
+  if constexpr (stores_increments(N)) {
+    // The law reads these instead of subtracting: each must be that float32 difference,
+    // bit for bit (-0 included), so that the commands are those of the stored steps.
+    if (t.increments == nullptr) return TableError::kBadIncrements;
+    for (std::uint32_t i = 0; i < h.n_stored; ++i) {
+      TableStep<N> d;
+      table_increment(t.steps, h.n_stored, i, d);
+      if (std::memcmp(&d, &t.increments[i], sizeof d) != 0) return TableError::kBadIncrements;
+    }
+  }
   return TableError::kOk;
 }
 
@@ -97,7 +108,7 @@ TableError validate(const GainTable<N>& t) {
 template <int N>
 void table_values_at(const GainTable<N>& table, std::uint32_t phase, TableStep<N>& out) {
   TableCursor<N> cursor;
-  cursor.attach(*table.header, table.steps);
+  cursor.attach(*table.header, table.steps, table.increments);
   cursor.step_at(phase % table.header->n_steps, out);
 }
 
@@ -133,7 +144,7 @@ TableError Controller<N>::init(const GainTable<N>& table, const Settings& settin
     return err;
   }
   const TableHeader<N>& h = *table.header;
-  cursor_.attach(h, table.steps);
+  cursor_.attach(h, table.steps, table.increments);
   variant_ = &h.law;
   law_ = law_for(h.law);
   sigma_s_ = h.sigma_s;
@@ -334,7 +345,7 @@ template <int N>
 template <DisturbanceEstimator D, CurrentLag L, bool kLateDrive>
 void Controller<N>::law(const Measurement<N>& m, std::uint32_t predicted, Command<N>& c) {
   using Ref = typename TableCursor<N>::Ref;
-  using detail::Lerp;
+  using Lerp = detail::Lerp<N>;
   const std::uint32_t k = s_.phase;
 
   // (15) the table step at phase k and the tracking error x_k against it; step k-1, whose

@@ -19,6 +19,7 @@ const char* table_error_name(TableError e) {
     case TableError::kNonFiniteData: return "non_finite_data";
     case TableError::kBadEstimator: return "bad_estimator";
     case TableError::kJointCountMismatch: return "joint_count_mismatch";
+    case TableError::kBadIncrements: return "bad_increments";
   }
   return "unknown";
 }

@@ -18,6 +18,8 @@ namespace {
 template <int N>
 TableStep<N> g_steps[4];
 template <int N>
+TableStep<N> g_increments[4];
+template <int N>
 TableHeader<N> g_header;
 
 template <int N>
@@ -37,8 +39,11 @@ int run() {
   g_header<N> = TableHeader<N>{kTableMagic, kTableFormatVersion, static_cast<std::uint32_t>(N), 4u, 1u, 4u,
                                static_cast<std::uint32_t>(Interpolation::kLinear), 1e-3f, 40.f, 0u,
                                crc32(g_steps<N>, sizeof g_steps<N>), LawVariant<N>{}};
+  for (std::uint32_t i = 0; i < 4u; ++i) table_increment(g_steps<N>, 4u, i, g_increments<N>[i]);
   Controller<N> c;
-  if (c.init(GainTable<N>{&g_header<N>, g_steps<N>, "guard"}) != TableError::kOk) return 1;
+  if (c.init(GainTable<N>{&g_header<N>, g_steps<N>, "guard", stores_increments(N) ? g_increments<N> : nullptr}) !=
+      TableError::kOk)
+    return 1;
   Measurement<N> m{};
   float v = 0.f;
   for (std::uint64_t k = 0; k < 8; ++k) {

@@ -595,6 +595,47 @@ TEMPLATE_TEST_CASE("fw init: rejects each kind of bad table", "[firmware]", FW_J
   CHECK(std::string(table_error_name(TableError::kCrcMismatch)) == "crc_mismatch");
 }
 
+// Format 4: an arm of up to 3 joints reads the stored increments, so init() refuses a
+// table without them or with one that is not fl(next - this) bit for bit; a larger arm
+// does not read them.
+TEMPLATE_TEST_CASE("fw init: checks the stored increments", "[firmware]", FW_JOINT_COUNTS) {
+  constexpr int N = TestType::value;
+  const OwnedTable<N> good = make_random_table<N>(12, 3, 2u);
+  const GainTable<N> view = good.view();
+  Controller<N> c;
+  if constexpr (!stores_increments(N)) {
+    CHECK(view.increments == nullptr);
+    CHECK(c.init(view) == TableError::kOk);
+  } else {
+    REQUIRE(view.increments != nullptr);
+    CHECK(c.init(view) == TableError::kOk);
+    CHECK(c.init(GainTable<N>{view.header, view.steps, "no increments"}) == TableError::kBadIncrements);
+    CHECK(c.faults() == kFaultInvalidTable);
+    CHECK(std::string(table_error_name(TableError::kBadIncrements)) == "bad_increments");
+    std::vector<TableStep<N>> inc(view.increments, view.increments + good.steps.size());
+    const auto refused = [&](const char* what, auto edit) {
+      INFO("N " << N << ": " << what);
+      std::vector<TableStep<N>> bad = inc;
+      edit(bad);
+      CHECK(c.init(GainTable<N>{view.header, view.steps, "bad", bad.data()}) == TableError::kBadIncrements);
+    };
+    refused("one value off by an ulp", [](auto& d) { d[1].K[2] = std::nextafter(d[1].K[2], 1e30f); });
+    refused("the last one (wrapping to the first step) off",
+            [](auto& d) { d.back().B_lower[N * N - 1] = d.back().B_lower[N * N - 1] * 2.f + 1.f; });
+    CHECK(c.init(GainTable<N>{view.header, view.steps, "good", inc.data()}) == TableError::kOk);
+    // a value equal in steps 0 and 1: its increment is +0, and -0 is not that
+    OwnedTable<N> flat = good;
+    flat.steps[1].V_d_v[N - 1] = flat.steps[0].V_d_v[N - 1];
+    flat.seal();
+    const GainTable<N> fv = flat.view();
+    REQUIRE(std::signbit(fv.increments[0].V_d_v[N - 1]) == false);
+    std::vector<TableStep<N>> signed_zero(fv.increments, fv.increments + flat.steps.size());
+    signed_zero[0].V_d_v[N - 1] = -0.f;
+    CHECK(c.init(GainTable<N>{fv.header, fv.steps, "-0", signed_zero.data()}) == TableError::kBadIncrements);
+    CHECK(c.init(fv) == TableError::kOk);
+  }
+}
+
 // A motor that turns against its joint (gear ratio r < 0, the PUMA 560's joints 1 and 3) has a
 // negative joint-side back-EMF constant K_b / r; the current-lag law uses it signed.
 TEMPLATE_TEST_CASE("fw init: accepts a current-lag table with a negative K_b / r", "[firmware]", FW_JOINT_COUNTS) {

@@ -131,9 +131,15 @@ struct TableView {
     steps.resize(header.n_stored == 0u ? 1u : header.n_stored);
     in.take(steps.data(), sizeof(TableStep<M>) * header.n_stored);
     if (fix_crc) header.data_crc32 = crc32(steps.data(), sizeof(TableStep<M>) * header.n_stored);
+    // The increments are derived data (table.hpp): made here, right, from the steps read.
+    increments.resize(steps.size());
+    for (std::uint32_t i = 0; i < header.n_stored; ++i) table_increment(steps.data(), header.n_stored, i, increments[i]);
     backed = true;
   }
-  GainTable<M> view() const { return GainTable<M>{&header, steps.data(), "fuzz"}; }
+  std::vector<TableStep<M>> increments;
+  GainTable<M> view() const {
+    return GainTable<M>{&header, steps.data(), "fuzz", stores_increments(M) ? increments.data() : nullptr};
+  }
   std::size_t bytes() const { return sizeof header + sizeof(TableStep<M>) * header.n_stored; }
 };
 

@@ -14,8 +14,8 @@ template <int N>
 REPETITA_FW_INLINE void model_step(const typename TableCursor<N>::Ref& s, const float* v, const float* a,
                                    float (&out)[N]) {
   float Av[N], Ba[N];
-  lerp_mat_vec<N, N>(Lerp{s.a->A_lower, s.b->A_lower, s.f}, v, Av);
-  lerp_mat_vec<N, N>(Lerp{s.a->B_lower, s.b->B_lower, s.f}, a, Ba);
+  lerp_mat_vec<N, N>(Lerp<N>{s.a->A_lower, s.b->A_lower, s.f}, v, Av);
+  lerp_mat_vec<N, N>(Lerp<N>{s.a->B_lower, s.b->B_lower, s.f}, a, Ba);
   for (int j = 0; j < N; ++j) out[j] = Av[j] + Ba[j];
 }
 

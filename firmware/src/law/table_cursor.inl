@@ -17,13 +17,22 @@ void lerp(const float (&a)[n], const float (&b)[n], float f, float (&out)[n]) {
 }
 
 // One field of a TableCursor::Ref: value i is a[i] + f (b[i] - a[i]), the float
-// operations step_at() stores, formed where the law uses it.
-struct Lerp {
+// operations step_at() stores, formed where the law uses it; with the table's increments
+// (kIncrements: b is d = fl(b - a)) a[i] + f d[i], the same operations less the
+// subtraction made offline.
+template <bool kIncrements>
+struct LerpOf {
   const float* a;
   const float* b;
   float f;
-  REPETITA_FW_INLINE float operator[](int i) const { return a[i] + f * (b[i] - a[i]); }
+  REPETITA_FW_INLINE float d(int i) const {  // the increment of value i
+    if constexpr (kIncrements) return b[i];
+    else return b[i] - a[i];
+  }
+  REPETITA_FW_INLINE float operator[](int i) const { return a[i] + f * d(i); }
 };
+template <int N>
+using Lerp = LerpOf<TableCursor<N>::kIncrements>;
 // sum_{j in [Start, Start + Len)} t(j), in the order Eigen sums a row of a fixed-size
 // product with the vector: its unrolled reduction (redux_novec_unroller) adds the two
 // halves, recursively. The core's products of table values read in place use it, so
@@ -49,8 +58,8 @@ REPETITA_FW_INLINE void mat_vec(const M& m, const float* x, float* y) {
 // each product term needs it; a large one is interpolated into a buffer first (a loop)
 // and then multiplied: fully unrolled, its terms would not fit the registers (the 6-joint
 // tick spilled more than it saved). Same bits either way.
-template <int R, int C>
-REPETITA_FW_INLINE void lerp_mat_vec(const Lerp& m, const float* x, float* y) {
+template <int R, int C, bool kIncrements>
+REPETITA_FW_INLINE void lerp_mat_vec(const LerpOf<kIncrements>& m, const float* x, float* y) {
   if constexpr (R * C <= 32) {
     mat_vec<R, C>(m, x, y);
   } else {
@@ -84,9 +93,11 @@ void TableCursor<N>::step_at(const Bracket& b, TableStep<N>& out) const {
 template <int N>
 REPETITA_FW_INLINE void TableCursor<N>::tracking_error(const Ref& r, const hal::EncoderSample<N>& m,
                                                        float (&x)[states_of(N)]) {
+  const detail::Lerp<N> q_d{r.a->q_d_rad, r.b->q_d_rad, r.f};
+  const detail::Lerp<N> qd_d{r.a->qd_d_radps, r.b->qd_d_radps, r.f};
   for (int j = 0; j < N; ++j) {
-    x[j] = (r.a->q_d_rad[j] - m.q_rad[j]) + r.f * (r.b->q_d_rad[j] - r.a->q_d_rad[j]);
-    x[N + j] = (r.a->qd_d_radps[j] - m.qd_radps[j]) + r.f * (r.b->qd_d_radps[j] - r.a->qd_d_radps[j]);
+    x[j] = (r.a->q_d_rad[j] - m.q_rad[j]) + r.f * q_d.d(j);
+    x[N + j] = (r.a->qd_d_radps[j] - m.qd_radps[j]) + r.f * qd_d.d(j);
   }
 }
 

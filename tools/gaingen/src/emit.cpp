@@ -115,10 +115,12 @@ std::string emit_table(const fw::TableHeader<n>& h, const std::vector<fw::TableS
     row(os, "K_b_over_r", e.K_b_over_r, n);
     os += "},\n";
   }
-  os += "};\n\n"
-        "const repetita::fw::TableStep<" + N + "> kSteps[" + std::to_string(steps.size()) + "] = {\n";
-  for (std::size_t i = 0; i < steps.size(); ++i) {
-    const fw::TableStep<n>& s = steps[i];
+  os += "};\n\n";
+  // One array of steps (the stored steps, or their increments: fw::table_increment).
+  const auto emit_steps = [&](const char* array, const char* what, auto step_i) {
+    os += "const repetita::fw::TableStep<" + N + "> " + array + "[" + std::to_string(steps.size()) + "] = {\n";
+    for (std::size_t i = 0; i < steps.size(); ++i) {
+    const fw::TableStep<n> s = step_i(i);
     os += "    {";
     row(os, "q_d", s.q_d_rad, n);
     os += ", ";
@@ -133,11 +135,24 @@ std::string emit_table(const fw::TableHeader<n>& h, const std::vector<fw::TableS
     row(os, "A", s.A_lower, n * n);
     os += ",\n     ";
     row(os, "B", s.B_lower, n * n);
-    os += "},  // k = " + std::to_string(i * h.stride) + "\n";
+    os += "},  // " + std::string(what) + std::to_string(i * h.stride) + "\n";
+    }
+    os += "};\n\n";
+  };
+  emit_steps("kSteps", "k = ", [&](std::size_t i) { return steps[i]; });
+  std::string increments;
+  if constexpr (fw::stores_increments(n)) {
+    const auto n_stored = static_cast<std::uint32_t>(steps.size());
+    emit_steps("kIncrements", "to the next from k = ", [&](std::size_t i) {
+      fw::TableStep<n> d{};
+      fw::table_increment(steps.data(), n_stored, static_cast<std::uint32_t>(i), d);
+      return d;
+    });
+    increments = ", kIncrements";
   }
-  os += "};\n\n"
-        "}  // namespace\n\n"
-        "extern const repetita::fw::GainTable<" + N + "> " + symbol + " = {&kHeader, kSteps, \"" + name + "\"};\n\n"
+  os += "}  // namespace\n\n"
+        "extern const repetita::fw::GainTable<" + N + "> " + symbol + " = {&kHeader, kSteps, \"" + name + "\"" +
+        increments + "};\n\n"
         "}  // namespace repetita::tables\n";
   return os;
 }

@@ -109,7 +109,7 @@ std::vector<LoopStability> check_loop_stability(const GeneratedTable<N>& table, 
   const bool delay = est.actuation_delay_steps == 1u;
   TableHeader<N> unlimited = table.header;
   unlimited.v_max_v = 1e30f;  // the linear loop: no clamp
-  const GainTable<N> view{&unlimited, table.steps.data(), table.name.c_str()};
+  const GainTable<N> view{&unlimited, table.steps.data(), table.name.c_str(), table.view().increments};
   Controller<N> ctl;
   fw::Settings settings;
   settings.check_deadline = false;

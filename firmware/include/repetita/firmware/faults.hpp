@@ -67,6 +67,7 @@ enum class TableError : std::uint8_t {
   kNonFiniteData = 11,      // a NaN or Inf inside the table data
   kBadEstimator = 12,       // header.law: unknown variant or constants out of range
   kJointCountMismatch = 13, // header.joint_count != the controller's joint count
+  kBadIncrements = 14,      // stores_increments(N): increments null, or one not fl(next - this)
 };
 
 // Short stable names for logs ("bad_magic"); never null.

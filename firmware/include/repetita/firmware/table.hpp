@@ -19,8 +19,9 @@
 namespace repetita::fw {
 
 inline constexpr std::uint32_t kTableMagic = 0x51544452u;  // "RDTQ" little-endian
-// 2: the law-variant block; 3: the joint count in the header.
-inline constexpr std::uint32_t kTableFormatVersion = 3u;
+// 2: the law-variant block; 3: the joint count in the header; 4: the increments of
+// GainTable::increments (arms of up to kIncrementsMaxJoints joints).
+inline constexpr std::uint32_t kTableFormatVersion = 4u;
 
 // One stored step k of the period (all float32, row-major matrices).
 template <int N>
@@ -87,6 +88,17 @@ struct TableHeader {
   LawVariant<N> law;             // which variant of the law, and its constants
 };
 
+// Arms of up to this many joints also store the increment of every stored step to the
+// next, d_i = fl(s_{i+1} - s_i) in float32 (wrapping from the last to the first), in
+// GainTable::increments: the law then forms each interpolated value as a + f d, one
+// subtraction fewer per value than a + f (b - a), and the same bits (the subtraction is
+// the one the firmware made itself before format 4). This doubles the table, so larger
+// arms do not store them: a 1000-step table would not fit the 1 MiB flash (the PUMA's is
+// 774 KiB without them). The layout is fixed per joint count; init() refuses a table
+// without the increments (or with any that is not that float32 difference, bit for bit).
+inline constexpr int kIncrementsMaxJoints = 3;
+constexpr bool stores_increments(int n) { return n <= kIncrementsMaxJoints; }
+
 // What the firmware is given: a header and its data, both in flash.
 template <int N>
 struct GainTable {
@@ -94,6 +106,20 @@ struct GainTable {
   const TableHeader<N>* header;
   const TableStep<N>* steps;
   const char* name;  // e.g. "paper-95"; for logs and --table lookup
+  // stores_increments(N): n_stored increments, entry i for the segment from stored step i
+  // to the next (see above); nullptr otherwise.
+  const TableStep<N>* increments = nullptr;
 };
+
+// Increment i of a table's stored steps, d = fl(steps[i+1] - steps[i]) field by field in
+// float32 (the step after the last is the first): what the generator stores and what
+// init() checks. Also for tools that build a table in memory (tests, fuzzers).
+template <int N>
+void table_increment(const TableStep<N>* steps, std::uint32_t n_stored, std::uint32_t i, TableStep<N>& d) {
+  const auto* a = reinterpret_cast<const float*>(&steps[i]);  // unpadded float32
+  const auto* b = reinterpret_cast<const float*>(&steps[(i + 1u == n_stored) ? 0u : i + 1u]);
+  auto* out = reinterpret_cast<float*>(&d);
+  for (int j = 0; j < table_step_floats(N); ++j) out[j] = b[j] - a[j];
+}
 
 }  // namespace repetita::fw

@@ -31,10 +31,15 @@ class TableCursor {
     float f;
   };
 
+  // Whether b of a Ref is the segment's stored increment (table.hpp) or its end.
+  static constexpr bool kIncrements = stores_increments(N);
+
   // The step at a phase read in place, without a copy: value i of a field is
-  // a[i] + f (b[i] - a[i]), the interpolation step_at() stores. On a stored step (and
-  // for kHold) b is a and f is -0, so the same formula gives a[i] bit for bit: a - a =
-  // +0 for a finite a (validated), -0 * +0 = -0 and a + -0 = a, also for a = -0.
+  // a[i] + f (b[i] - a[i]), the interpolation step_at() stores, or, where the table
+  // stores the increments (kIncrements), a[i] + f d[i] with b pointing at the segment's
+  // d = fl(b - a), the same bits. On a stored step (and for kHold) b is a (or the zero
+  // increment) and f is -0, so the same formula gives a[i] bit for bit: a - a = +0 for a
+  // finite a (validated), -0 * +0 = -0 and a + -0 = a, also for a = -0.
   // One formula on every tick: the law reads each value where it uses it.
   struct Ref {
     const TableStep<N>* a;
@@ -43,8 +48,9 @@ class TableCursor {
   };
 
   // The table must have passed validation (Controller::init).
-  void attach(const TableHeader<N>& header, const TableStep<N>* steps) {
+  void attach(const TableHeader<N>& header, const TableStep<N>* steps, const TableStep<N>* increments) {
     steps_ = steps;
+    increments_ = increments;
     n_steps_ = header.n_steps;
     stride_ = header.stride;
     n_stored_ = header.n_stored;
@@ -70,9 +76,8 @@ class TableCursor {
   Ref ref(std::uint32_t phase) const {
     const std::uint32_t s0 = phase / stride_;
     const std::uint32_t r = phase - s0 * stride_;
-    if (!linear_ || r == 0u) return Ref{&steps_[s0], &steps_[s0], -0.f};
-    const std::uint32_t s1 = (s0 + 1u == n_stored_) ? 0u : s0 + 1u;
-    return Ref{&steps_[s0], &steps_[s1], static_cast<float>(r) / static_cast<float>(stride_)};
+    if (!linear_ || r == 0u) return Ref{&steps_[s0], at_step(s0), -0.f};
+    return Ref{&steps_[s0], segment(s0), static_cast<float>(r) / static_cast<float>(stride_)};
   }
 
   // ref(k) and ref(k - 1 mod N) from one division: phase k - 1 is in k's segment at
@@ -83,21 +88,22 @@ class TableCursor {
     const std::uint32_t r = k - s0 * stride_;
     const TableStep<N>* a = &steps_[s0];
     const float stride = static_cast<float>(stride_);
-    const TableStep<N>* p = &steps_[(s0 == 0u) ? n_stored_ - 1u : s0 - 1u];  // the segment before
+    const std::uint32_t sp = (s0 == 0u) ? n_stored_ - 1u : s0 - 1u;  // the segment before
+    const TableStep<N>* p = &steps_[sp];
     if (!linear_) {  // kHold: the stored step at or before each phase
-      now = Ref{a, a, -0.f};
-      before = (r != 0u) ? now : Ref{p, p, -0.f};
+      now = Ref{a, at_step(s0), -0.f};
+      before = (r != 0u) ? now : Ref{p, at_step(sp), -0.f};
       return;
     }
     if (r == 0u) {
-      now = Ref{a, a, -0.f};
+      now = Ref{a, at_step(s0), -0.f};
       const std::uint32_t rp = stride_ - 1u;
-      before = (rp == 0u) ? Ref{p, p, -0.f} : Ref{p, a, static_cast<float>(rp) / stride};
+      before = (rp == 0u) ? Ref{p, at_step(sp), -0.f} : Ref{p, segment(sp), static_cast<float>(rp) / stride};
       return;
     }
-    now = Ref{a, &steps_[(s0 + 1u == n_stored_) ? 0u : s0 + 1u], static_cast<float>(r) / stride};
+    now = Ref{a, segment(s0), static_cast<float>(r) / stride};
     const std::uint32_t rp = r - 1u;
-    if (rp == 0u) before = Ref{a, a, -0.f};
+    if (rp == 0u) before = Ref{a, at_step(s0), -0.f};
     else before = Ref{a, now.b, static_cast<float>(rp) / stride};
   }
 
@@ -110,7 +116,19 @@ class TableCursor {
   static void tracking_error(const Ref& r, const hal::EncoderSample<N>& m, float (&x)[states_of(N)]);
 
  private:
+  // b of a Ref on stored step s (f = -0), and of one inside the segment from s.
+  __attribute__((always_inline)) const TableStep<N>* at_step(std::uint32_t s) const {
+    if constexpr (kIncrements) return &kZeroIncrement;
+    else return &steps_[s];
+  }
+  __attribute__((always_inline)) const TableStep<N>* segment(std::uint32_t s) const {
+    if constexpr (kIncrements) return &increments_[s];
+    else return &steps_[(s + 1u == n_stored_) ? 0u : s + 1u];
+  }
+  static constexpr TableStep<N> kZeroIncrement{};  // every value +0
+
   const TableStep<N>* steps_ = nullptr;
+  const TableStep<N>* increments_ = nullptr;
   std::uint32_t n_steps_ = 0u;
   std::uint32_t stride_ = 1u;
   std::uint32_t n_stored_ = 0u;

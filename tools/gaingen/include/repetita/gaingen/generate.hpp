@@ -84,7 +84,20 @@ struct GeneratedTable {
   std::string canonical_config;        // canonical_text(config); CRC32 = header.config_hash
 
   std::size_t bytes() const { return sizeof(TableHeader<N>) + steps.size() * sizeof(TableStep<N>); }
-  GainTable<N> view() const { return {&header, steps.data(), name.c_str()}; }
+  // The view for the firmware; for arms that store them (fw::stores_increments), with the
+  // increments of `steps` (recomputed here, so that they follow any edit of the steps).
+  GainTable<N> view() const {
+    if constexpr (!fw::stores_increments(N)) {
+      return {&header, steps.data(), name.c_str()};
+    } else {
+      increments.resize(steps.size());
+      for (std::size_t i = 0; i < steps.size(); ++i)
+        fw::table_increment(steps.data(), static_cast<std::uint32_t>(steps.size()), static_cast<std::uint32_t>(i),
+                            increments[i]);
+      return {&header, steps.data(), name.c_str(), increments.data()};
+    }
+  }
+  mutable std::vector<TableStep<N>> increments;  // view()'s
 };
 
 // Mh^-1 of eq. (15). M = R_a K_m^-1 (r D + J_m r^-1) (eq. 3) is symmetric positive

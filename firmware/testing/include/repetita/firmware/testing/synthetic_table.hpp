@@ -22,8 +22,20 @@ struct OwnedTable {
   void seal() {
     header.n_stored = static_cast<std::uint32_t>(steps.size());
     header.data_crc32 = crc32(steps.data(), steps.size() * sizeof(TableStep<N>));
+    refresh_increments();
   }
-  GainTable<N> view() const { return GainTable<N>{&header, steps.data(), "synthetic"}; }
+  // With the increments of the steps as they are now (stores_increments(N)).
+  GainTable<N> view() const {
+    refresh_increments();
+    return GainTable<N>{&header, steps.data(), "synthetic", stores_increments(N) ? increments.data() : nullptr};
+  }
+  void refresh_increments() const {
+    if (!stores_increments(N)) return;
+    increments.resize(steps.size());
+    for (std::size_t i = 0; i < steps.size(); ++i)
+      table_increment(steps.data(), static_cast<std::uint32_t>(steps.size()), static_cast<std::uint32_t>(i), increments[i]);
+  }
+  mutable std::vector<TableStep<N>> increments;
 };
 
 // A valid header for n_steps / stride with zeroed steps (sealed).
