@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstring>
+#include <limits>
 
 #include "law/current_lag.inl"
 #include "law/disturbance.inl"
@@ -39,6 +40,14 @@ template <int n>
 REPETITA_FW_INLINE bool all_finite_n(const float* p) {
   float s = p[0] - p[0];
   for (int i = 1; i < n; ++i) s = s + (p[i] - p[i]);
+  return s == s;
+}
+// Two arrays, one test (the measurement's q and qd).
+template <int n>
+REPETITA_FW_INLINE bool all_finite_n(const float* p, const float* q) {
+  float s = p[0] - p[0];
+  for (int i = 1; i < n; ++i) s = s + (p[i] - p[i]);
+  for (int i = 0; i < n; ++i) s = s + (q[i] - q[i]);
   return s == s;
 }
 
@@ -139,6 +148,7 @@ TableError Controller<N>::init(const GainTable<N>& table, const Settings& settin
     cursor_.detach();
     variant_ = nullptr;
     law_ = nullptr;
+    needs_current_ = false;
     s_ = State{};  // nothing may point at the table init() was given before
     faults_ = kFaultInvalidTable;  // replaces every other fault: nothing can run
     return err;
@@ -149,6 +159,11 @@ TableError Controller<N>::init(const GainTable<N>& table, const Settings& settin
   law_ = law_for(h.law);
   sigma_s_ = h.sigma_s;
   v_max_v_ = h.v_max_v;
+  needs_current_ = h.law.current_lag == static_cast<std::uint32_t>(CurrentLag::kMeasured);
+  {
+    const float max = sigma_s_ + settings_.deadline_tolerance_s;  // NaN stays NaN: period_faults() decides
+    period_ok_max_s_ = (max > std::numeric_limits<float>::max()) ? std::numeric_limits<float>::max() : max;
+  }
   faults_ = kFaultNone;
   reset(0u);
   return TableError::kOk;
@@ -186,6 +201,7 @@ bool Controller<N>::set_supervision(const Supervision<N>& v) {
   const float ticks = v.following_error_time_s / sigma_s_;
   if (!(ticks < 4.0e9f)) return false;
   supervision_ = v;
+  following_error_on_ = v.following_error_rad > 0.f;
   // floor, with a little slack so that 0.2 s / 1 ms is 200 ticks, not 199.
   following_error_ticks_allowed_ = static_cast<std::uint32_t>(ticks + 1e-3f);
   for (std::uint32_t& n : ticks_outside_window_) n = 0u;
@@ -241,10 +257,8 @@ Command<N> Controller<N>::tick_without_measurement() {
 template <int N>
 REPETITA_FW_INLINE std::uint32_t Controller<N>::sample_faults(const Measurement<N>& m, float measured_period_s) const {
   std::uint32_t bad = kFaultNone;
-  if (!detail::all_finite_n<N>(m.q_rad) || !detail::all_finite_n<N>(m.qd_radps)) bad |= kFaultNonFiniteMeasurement;
-  if (variant_->current_lag == static_cast<std::uint32_t>(CurrentLag::kMeasured) &&
-      (!m.has_current || !detail::all_finite(m.i_a, N)))
-    bad |= kFaultCurrentMissing;
+  if (!detail::all_finite_n<N>(m.q_rad, m.qd_radps)) bad |= kFaultNonFiniteMeasurement;
+  if (needs_current_ && (!m.has_current || !detail::all_finite(m.i_a, N))) bad |= kFaultCurrentMissing;
   if (supervision_.position_limits) {
     for (int j = 0; j < N; ++j) {
       // written so that a NaN (already a fault above) does not also count as a limit
@@ -253,14 +267,19 @@ REPETITA_FW_INLINE std::uint32_t Controller<N>::sample_faults(const Measurement<
   }
   if (s_.started) {
     if (m.timestamp_ns <= s_.last_timestamp_ns) bad |= kFaultStaleMeasurement;
-    if (settings_.check_deadline) {
-      if (!std::isfinite(measured_period_s) || measured_period_s < 0.f)
-        bad |= kFaultNonFinitePeriod;
-      else if (measured_period_s > sigma_s_ + settings_.deadline_tolerance_s)
-        bad |= kFaultDeadlineMissed;
-    }
+    // One test for the usual period in [0, sigma + tolerance] (finite: period_ok_max_s_
+    // is); any other (NaN, negative, late, a NaN limit) is sorted out of line.
+    if (settings_.check_deadline && !(measured_period_s >= 0.f && measured_period_s <= period_ok_max_s_))
+      bad |= period_faults(measured_period_s);
   }
   return bad;
+}
+
+template <int N>
+REPETITA_FW_COLD std::uint32_t Controller<N>::period_faults(float measured_period_s) const {
+  if (!std::isfinite(measured_period_s) || measured_period_s < 0.f) return kFaultNonFinitePeriod;
+  if (measured_period_s > sigma_s_ + settings_.deadline_tolerance_s) return kFaultDeadlineMissed;
+  return kFaultNone;
 }
 
 // Counts the consecutive predicted ticks per joint; false when a joint would exceed
@@ -275,7 +294,7 @@ REPETITA_FW_COLD bool Controller<N>::may_predict(std::uint32_t missing) {
     }
     return true;
   }
-  if (!s_.started || variant_->current_lag == static_cast<std::uint32_t>(CurrentLag::kMeasured)) return false;
+  if (!s_.started || needs_current_) return false;
   bool ok = true;
   for (int j = 0; j < N; ++j) {
     if ((missing & (1u << j)) == 0u) predicted_in_a_row_[j] = 0u;
@@ -307,7 +326,7 @@ Command<N> Controller<N>::tick(const Measurement<N>& m, float measured_period_s)
     return c;
   }
   (this->*law_)(m, missing, c);
-  if (supervision_.following_error_rad > 0.f && c.faults == kFaultNone && following_error_exceeded(c)) {
+  if (following_error_on_ && c.faults == kFaultNone && following_error_exceeded(c)) {
     enter_safe_state(kFaultFollowingError);
     write_safe_command(c);
   }

@@ -619,7 +619,7 @@ TEMPLATE_TEST_CASE("fw init: checks the stored increments", "[firmware]", FW_JOI
       edit(bad);
       CHECK(c.init(GainTable<N>{view.header, view.steps, "bad", bad.data()}) == TableError::kBadIncrements);
     };
-    refused("one value off by an ulp", [](auto& d) { d[1].K[2] = std::nextafter(d[1].K[2], 1e30f); });
+    refused("one value off by an ulp", [](auto& d) { d[1].K[2 * N - 1] = std::nextafter(d[1].K[2 * N - 1], 1e30f); });
     refused("the last one (wrapping to the first step) off",
             [](auto& d) { d.back().B_lower[N * N - 1] = d.back().B_lower[N * N - 1] * 2.f + 1.f; });
     CHECK(c.init(GainTable<N>{view.header, view.steps, "good", inc.data()}) == TableError::kOk);

@@ -175,6 +175,7 @@ class Controller {
   void write_safe_command(Command<N>& c) const;  // the same, into c
   void enter_safe_state(std::uint32_t fault_bits);
   std::uint32_t sample_faults(const Measurement<N>& m, float measured_period_s) const;
+  std::uint32_t period_faults(float measured_period_s) const;
   bool following_error_exceeded(const Command<N>& c);
 
   TableCursor<N> cursor_{};
@@ -183,6 +184,10 @@ class Controller {
   Settings settings_{};
   float sigma_s_ = 0.f;
   float v_max_v_ = 0.f;
+  // Derived at init() / set_supervision(), so that the tick tests one value each:
+  float period_ok_max_s_ = 0.f;   // sigma + deadline tolerance (FLT_MAX if that is +inf)
+  bool needs_current_ = false;    // the table's law reads the measured current
+  bool following_error_on_ = false;  // supervision_.following_error_rad > 0
   std::uint32_t faults_ = kFaultNotInitialized;
   State s_{};
   Supervision<N> supervision_{};
