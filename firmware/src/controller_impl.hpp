@@ -470,10 +470,16 @@ void Controller<N>::law(const Measurement<N>& m, std::uint32_t predicted, Comman
     c.e_rad[j] = x[j];
     c.ed_radps[j] = x[N + j];
   }
-  if (!detail::all_finite_n<N>(V_sent)) {
-    enter_safe_state(kFaultNonFiniteCommand);
-    write_safe_command(c);
-    return;
+  // Without the lag inversion V is finite here already, so the test is left out: u is
+  // finite (tested above), V_d = a + f d is never NaN (a finite, d = fl(b - a) finite or
+  // +-inf, f in (0, 1), or f = -0 with d = +0 on a stored step), so V_d - u is not NaN
+  // and the clamp makes it finite. The inversion's terms (V_eff) may not be.
+  if constexpr (L != CurrentLag::kNone) {
+    if (!detail::all_finite_n<N>(V_sent)) {
+      enter_safe_state(kFaultNonFiniteCommand);
+      write_safe_command(c);
+      return;
+    }
   }
   if (predicted != 0u) status |= kStatusPredicted;
   c.status = status;
