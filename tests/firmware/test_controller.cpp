@@ -743,7 +743,8 @@ TEST_CASE("fw faults: stable codes", "[firmware]") {
   CHECK(kStatusTdcOff == 0x100u);
   CHECK(kStatusPredicted == 0x200u);
   CHECK((kStatusVoltageLimitAny & kStatusTdcOff) == 0u);
-  CHECK(kTableFormatVersion == 3u);
+  CHECK(static_cast<int>(TableError::kBadIncrements) == 14);
+  CHECK(kTableFormatVersion == 4u);  // 4: the stored increments (table.hpp)
 }
 
 namespace {
