@@ -73,12 +73,12 @@ std::string emit_header(const std::string& symbol, int joints) {
   return os.str();
 }
 
-// Rows [begin, end) of kSteps.
-template <int n>
-void append_step_rows(std::string& os, const std::vector<fw::TableStep<n>>& steps, std::size_t begin, std::size_t end,
-                      std::uint32_t stride) {
+// Rows [begin, end) of one array of steps: step_at(i) is row i, `what` starts its comment.
+template <int n, class StepAt>
+void append_step_rows(std::string& os, const StepAt& step_at, std::size_t begin, std::size_t end,
+                      std::uint32_t stride, const char* what) {
   for (std::size_t i = begin; i < end; ++i) {
-    const fw::TableStep<n>& s = steps[i];
+    const fw::TableStep<n> s = step_at(i);
     os += "    {";
     row(os, "q_d", s.q_d_rad, n);
     os += ", ";
@@ -93,7 +93,7 @@ void append_step_rows(std::string& os, const std::vector<fw::TableStep<n>>& step
     row(os, "A", s.A_lower, n * n);
     os += ",\n     ";
     row(os, "B", s.B_lower, n * n);
-    os += "},  // k = " + std::to_string(i * stride) + "\n";
+    os += "},  // " + std::string(what) + std::to_string(i * stride) + "\n";
   }
 }
 
@@ -140,25 +140,40 @@ std::string emit_table(const fw::TableHeader<n>& h, const std::vector<fw::TableS
     row(os, "K_b_over_r", e.K_b_over_r, n);
     os += "},\n";
   }
-  os += "};\n\n"
-        "const repetita::fw::TableStep<" + N + "> kSteps[" + std::to_string(steps.size()) + "] = {\n";
-  // The rows are independent: a large table formats its second half on another thread
-  // (the same text, appended in order; most of the CLI's emit time is the float literals).
-  const std::size_t half = steps.size() >= 256 ? steps.size() / 2 : steps.size();
-  std::future<std::string> rest;
-  if (half < steps.size()) {
-    rest = std::async(std::launch::async, [&] {
-      std::string tail;
-      tail.reserve((steps.size() - half) * (160 + 16 * fw::table_step_floats(n)));
-      append_step_rows<n>(tail, steps, half, steps.size(), h.stride);
-      return tail;
+  os += "};\n\n";
+  // One array of steps (the stored steps, or their increments: fw::table_increment). The
+  // rows are independent: a large array formats its second half on another thread (the
+  // same text, appended in order; most of the CLI's emit time is the float literals).
+  const auto emit_steps = [&](const char* array, const char* what, const auto& step_at) {
+    os += "const repetita::fw::TableStep<" + N + "> " + array + "[" + std::to_string(steps.size()) + "] = {\n";
+    const std::size_t half = steps.size() >= 256 ? steps.size() / 2 : steps.size();
+    std::future<std::string> rest;
+    if (half < steps.size()) {
+      rest = std::async(std::launch::async, [&] {
+        std::string tail;
+        tail.reserve((steps.size() - half) * (160 + 16 * fw::table_step_floats(n)));
+        append_step_rows<n>(tail, step_at, half, steps.size(), h.stride, what);
+        return tail;
+      });
+    }
+    append_step_rows<n>(os, step_at, 0, half, h.stride, what);
+    if (rest.valid()) os += rest.get();
+    os += "};\n\n";
+  };
+  emit_steps("kSteps", "k = ", [&](std::size_t i) { return steps[i]; });
+  std::string increments;
+  if constexpr (fw::stores_increments(n)) {
+    const auto n_stored = static_cast<std::uint32_t>(steps.size());
+    emit_steps("kIncrements", "to the next from k = ", [&](std::size_t i) {
+      fw::TableStep<n> d{};
+      fw::table_increment(steps.data(), n_stored, static_cast<std::uint32_t>(i), d);
+      return d;
     });
+    increments = ", kIncrements";
   }
-  append_step_rows<n>(os, steps, 0, half, h.stride);
-  if (rest.valid()) os += rest.get();
-  os += "};\n\n"
-        "}  // namespace\n\n"
-        "extern const repetita::fw::GainTable<" + N + "> " + symbol + " = {&kHeader, kSteps, \"" + name + "\"};\n\n"
+  os += "}  // namespace\n\n"
+        "extern const repetita::fw::GainTable<" + N + "> " + symbol + " = {&kHeader, kSteps, \"" + name + "\"" +
+        increments + "};\n\n"
         "}  // namespace repetita::tables\n";
   return os;
 }
