@@ -1047,3 +1047,22 @@ TEST_CASE("fw joints: with_joint_count maps a run-time count to its instantiatio
     CHECK(got == -1);
   }
 }
+
+TEST_CASE("fw crc32: the table-driven CRC is CRC-32/IEEE (check value) and equals the bitwise definition",
+          "[firmware]") {
+  const char check[] = "123456789";
+  CHECK(repetita::fw::crc32(check, 9) == 0xCBF43926u);  // the catalogued check value of CRC-32
+  CHECK(repetita::fw::crc32(check, 0) == 0u);
+  std::mt19937 rng(17);
+  std::vector<unsigned char> data(4099);
+  for (auto& b : data) b = static_cast<unsigned char>(rng());
+  std::uint32_t bitwise = 0xFFFFFFFFu;  // reflected, poly 0xEDB88320, one bit at a time
+  for (unsigned char byte : data) {
+    bitwise ^= byte;
+    for (int b = 0; b < 8; ++b) bitwise = (bitwise >> 1) ^ (0xEDB88320u & (0u - (bitwise & 1u)));
+  }
+  CHECK(repetita::fw::crc32(data.data(), data.size()) == ~bitwise);
+  // In pieces: crc32_update continues a running CRC.
+  const std::uint32_t first = repetita::fw::crc32_update(0u, data.data(), 1000);
+  CHECK(repetita::fw::crc32_update(first, data.data() + 1000, data.size() - 1000) == ~bitwise);
+}
