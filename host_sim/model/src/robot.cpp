@@ -170,7 +170,8 @@ Vec3 gravity(const RobotParams<3>& p, const Geometry& G) {
 // - C qd without forming C: summing c_ijk qd_i qd_j over i and j (the first two terms of
 //   c_ijk give the same sum) gives (C qd)_k = (dD/dt qd)_k - qd' (dD/dq_k) qd / 2, with
 //   dD/dt = A qd2 + B qd3 (dD/dq1 = 0).
-ClosedFormArm::ClosedFormArm(const RobotParams<3>& p) {
+ClosedFormArm::ClosedFormArm(const RobotParams<3>& p)
+    : i2_(p.links[1].inertia_kgm2), i3_(p.links[2].inertia_kgm2) {
   if (!p.closed_form) throw std::invalid_argument("ClosedFormArm: " + p.file + " is not the paper's geometry");
   const auto& L1 = p.links[0];
   const auto& L2 = p.links[1];
@@ -194,18 +195,6 @@ ClosedFormArm::ClosedFormArm(const RobotParams<3>& p) {
   d00_ = I1(1, 1) + m1 * (x1 * x1 + z1 * z1) + m2z2_ * z2 + m3z3_ * z3;
   d22_ = I3(2, 2) + m3_ * (u3_ * u3_ + y3_ * y3_);
   d11_ = I2(2, 2) + m2_ * (u2_ * u2_ + y2_ * y2_) + d22_;
-  i2xx_ = I2(0, 0);
-  i2yy_ = I2(1, 1);
-  i2xy2_ = 2.0 * I2(0, 1);
-  i2xz_ = I2(0, 2);
-  i2yz_ = I2(1, 2);
-  i2dt_ = 2.0 * (I2(0, 0) - I2(1, 1));
-  i3xx_ = I3(0, 0);
-  i3yy_ = I3(1, 1);
-  i3xy2_ = 2.0 * I3(0, 1);
-  i3xz_ = I3(0, 2);
-  i3yz_ = I3(1, 2);
-  i3dt_ = 2.0 * (I3(0, 0) - I3(1, 1));
 }
 
 Mat3 ClosedFormArm::inertia_subtracting_bias(const Vec3& q, const Vec3& qd, Vec3& rhs) const {
@@ -216,17 +205,17 @@ Mat3 ClosedFormArm::inertia_subtracting_bias(const Vec3& q, const Vec3& qd, Vec3
   const double kappa3 = c23 * u3_ - s23 * y3_, tau3 = s23 * u3_ + c23 * y3_;
   const double rho3 = a2_ * c2 + kappa3, sigma3 = a2_ * s2 + tau3;
   const double e3 = u3_ * c3 - y3_ * s3, e3_3 = -(u3_ * s3 + y3_ * c3);
-  const double i3_23 = i3xz_ * s23 + i3yz_ * c23;
-  // rot_z0 and rot_z0_dt above, with 2 Ixy and 2 (Ixx - Iyy) formed once (the same
-  // operations in the same order as before the parameter-only parts were cached).
-  const double rot2 = i2xx_ * s2 * s2 + i2yy_ * c2 * c2 + i2xy2_ * s2 * c2;
-  const double rot3 = i3xx_ * s23 * s23 + i3yy_ * c23 * c23 + i3xy2_ * s23 * c23;
-  const double rot2_dt = i2dt_ * s2 * c2 + i2xy2_ * (c2 * c2 - s2 * s2);
-  const double rot3_dt = i3dt_ * s23 * c23 + i3xy2_ * (c23 * c23 - s23 * s23);
+  const double i3_23 = i3_.xz * s23 + i3_.yz * c23;
+  // rot_z0 and rot_z0_dt above (the same operations in the same order as before the
+  // parameter-only parts were cached: LinkRotation).
+  const double rot2 = i2_.rot(s2, c2);
+  const double rot3 = i3_.rot(s23, c23);
+  const double rot2_dt = i2_.rot_dt(s2, c2);
+  const double rot3_dt = i3_.rot_dt(s23, c23);
 
   Mat3 D;
   D(0, 0) = d00_ + rot2 + m2_ * rho2 * rho2 + rot3 + m3_ * rho3 * rho3;
-  D(0, 1) = i2xz_ * s2 + i2yz_ * c2 - m2z2_ * sigma2 + i3_23 - m3z3_ * sigma3;
+  D(0, 1) = i2_.xz * s2 + i2_.yz * c2 - m2z2_ * sigma2 + i3_23 - m3z3_ * sigma3;
   D(0, 2) = i3_23 - m3z3_ * tau3;
   D(1, 1) = d11_ + m3a2_ * (a2_ + 2.0 * e3);
   D(1, 2) = d22_ + m3a2_ * e3;
@@ -235,9 +224,9 @@ Mat3 ClosedFormArm::inertia_subtracting_bias(const Vec3& q, const Vec3& qd, Vec3
   D(2, 0) = D(0, 2);
   D(2, 1) = D(1, 2);
 
-  const double d13 = i3xz_ * c23 - i3yz_ * s23 - m3z3_ * kappa3;  // A02 = B01 = B02
+  const double d13 = i3_.xz * c23 - i3_.yz * s23 - m3z3_ * kappa3;  // A02 = B01 = B02
   const double A00 = rot2_dt - 2.0 * m2_ * rho2 * sigma2 + rot3_dt - 2.0 * m3_ * rho3 * sigma3;
-  const double A01 = i2xz_ * c2 - i2yz_ * s2 - m2z2_ * rho2 + i3xz_ * c23 - i3yz_ * s23 - m3z3_ * rho3;
+  const double A01 = i2_.xz * c2 - i2_.yz * s2 - m2z2_ * rho2 + i3_.xz * c23 - i3_.yz * s23 - m3z3_ * rho3;
   const double B00 = rot3_dt - 2.0 * m3_ * rho3 * tau3;
   const double B12 = m3a2_ * e3_3, B11 = 2.0 * B12;
 

@@ -94,8 +94,16 @@ class ClosedFormArm {
  private:
   double a2_, u2_, y2_, u3_, y3_, m2_, m3_, m2z2_, m3z3_, m3a2_, g_, g_m3_;
   double d00_, d11_, d22_;  // parameter-only parts of D00, D11 and D22 (= D12's)
-  double i2xx_, i2yy_, i2xy2_, i2xz_, i2yz_, i2dt_;  // link 2's: 2 Ixy, 2 (Ixx - Iyy)
-  double i3xx_, i3yy_, i3xy2_, i3xz_, i3yz_, i3dt_;
+  // A link's inertia about its joint axis z0 as it turns (rot_z0, rot_z0_dt in robot.cpp),
+  // with 2 Ixy and 2 (Ixx - Iyy) formed once; s, c: sin and cos of the link's angle.
+  struct LinkRotation {
+    double xx, yy, xy2, xz, yz, dt;
+    explicit LinkRotation(const Mat3& I)
+        : xx(I(0, 0)), yy(I(1, 1)), xy2(2.0 * I(0, 1)), xz(I(0, 2)), yz(I(1, 2)), dt(2.0 * (I(0, 0) - I(1, 1))) {}
+    double rot(double s, double c) const { return xx * s * s + yy * c * c + xy2 * s * c; }
+    double rot_dt(double s, double c) const { return dt * s * c + xy2 * (c * c - s * s); }
+  };
+  LinkRotation i2_, i3_;  // links 2 and 3
 };
 template <int J>
 Mat<J> D(const RobotParams<J>& p, const Vec<J>& q);
