@@ -1,7 +1,7 @@
 # Configuration errors (issue 7, item 6): a mutation generator over every key of every
 # shipped TOML (in-process, all loaders) and a sample through the CLIs (exit 2).
 add_executable(test_config_mutations test_config_mutations.cpp)
-target_link_libraries(test_config_mutations PRIVATE repetita_gaingen repetita_scenario repetita::model
+target_link_libraries(test_config_mutations PRIVATE repetita_gaingen_config repetita_scenario repetita::model
   repetita_catch_main)
 target_compile_definitions(test_config_mutations PRIVATE
   REPETITA_GAINS_DIR="${PROJECT_SOURCE_DIR}/gains"

@@ -11,7 +11,7 @@ set(REPETITA_FUZZ_HARNESS_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/harness_toml.cpp)
 add_library(repetita_fuzz_harness STATIC ${REPETITA_FUZZ_HARNESS_SOURCES})
 target_link_libraries(repetita_fuzz_harness PUBLIC repetita_can_codec repetita_firmware_every_count
-  repetita_gaingen repetita_scenario repetita::model)
+  repetita_gaingen_config repetita_scenario repetita::model)
 target_compile_definitions(repetita_fuzz_harness PRIVATE
   REPETITA_GAINS_DIR="${PROJECT_SOURCE_DIR}/gains")
 repetita_warnings(repetita_fuzz_harness)

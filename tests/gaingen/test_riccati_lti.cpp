@@ -32,16 +32,20 @@ double scalar_dare(double a, double b, double q, double r) {
   return (-c + std::sqrt(c * c + 4.0 * b * b * q * r)) / (2.0 * b * b);
 }
 
+// The independent solvers below work in dynamic sizes: they run once per test, and
+// fixed-size 12x12 eigen and 36x36 LU solvers took most of this file's compile time.
+using Eigen::MatrixXcd;
+using Eigen::MatrixXd;
+
 // DARE by the symplectic matrix Z of (A, B, Q, R): the stable eigenvectors [U1; U2]
 // give P = U2 U1^-1 (Pappas, Laub, Sandell 1980). Needs A invertible.
 Mat6 dare_by_eigenvectors(const Mat6& A, const Mat63& B, const Mat6& Q, const Mat3& R) {
-  using Mat12 = Eigen::Matrix<double, 12, 12>;
-  const Mat6 Ait = A.inverse().transpose();
-  const Mat6 G = B * R.inverse() * B.transpose();
-  Mat12 Z;
+  const MatrixXd Ait = MatrixXd(A).inverse().transpose();
+  const MatrixXd G = MatrixXd(B) * MatrixXd(R).inverse() * B.transpose();
+  MatrixXd Z(12, 12);
   Z << A + G * Ait * Q, -G * Ait, -Ait * Q, Ait;
-  Eigen::EigenSolver<Mat12> es(Z);
-  Eigen::Matrix<std::complex<double>, 12, 6> U;
+  Eigen::EigenSolver<MatrixXd> es(Z);
+  MatrixXcd U(12, 6);
   int n = 0;
   for (int i = 0; i < 12; ++i) {
     if (std::abs(es.eigenvalues()(i)) < 1.0) {
@@ -50,24 +54,23 @@ Mat6 dare_by_eigenvectors(const Mat6& A, const Mat63& B, const Mat6& Q, const Ma
     }
   }
   REQUIRE(n == 6);
-  const Eigen::Matrix<std::complex<double>, 6, 6> U1 = U.topRows<6>();
-  const Eigen::Matrix<std::complex<double>, 6, 6> U2 = U.bottomRows<6>();
-  const Eigen::Matrix<std::complex<double>, 6, 6> P = U2 * U1.inverse();
+  const MatrixXcd U1 = U.topRows(6);
+  const MatrixXcd U2 = U.bottomRows(6);
+  const MatrixXcd P = U2 * U1.inverse();
   return P.real();
 }
 
 // DARE by Newton-Kleinman (Hewer 1971): from a stabilising K, solve the discrete
 // Lyapunov equation P = Acl^T P Acl + Q + K^T R K exactly (Kronecker form), update K.
 Mat6 dare_by_newton(const Mat6& A, const Mat63& B, const Mat6& Q, const Mat3& R, Mat36 K) {
-  using Mat36x36 = Eigen::Matrix<double, 36, 36>;
   Mat6 P = Mat6::Zero();
   for (int it = 0; it < 60; ++it) {
     const Mat6 Acl = A - B * K;
     const Mat6 rhs = Q + K.transpose() * R * K;
-    Mat36x36 L = Mat36x36::Identity();
+    MatrixXd L = MatrixXd::Identity(36, 36);
     for (int i = 0; i < 6; ++i)
-      for (int j = 0; j < 6; ++j) L.block<6, 6>(6 * j, 6 * i) -= Acl(i, j) * Acl.transpose();  // vec(Acl^T P Acl)
-    const Eigen::Matrix<double, 36, 1> vp = L.fullPivLu().solve(Eigen::Map<const Eigen::Matrix<double, 36, 1>>(rhs.data()));
+      for (int j = 0; j < 6; ++j) L.block(6 * j, 6 * i, 6, 6) -= Acl(i, j) * Acl.transpose();  // vec(Acl^T P Acl)
+    const Eigen::VectorXd vp = L.fullPivLu().solve(Eigen::Map<const Eigen::VectorXd>(rhs.data(), 36));
     const Mat6 P_new = Eigen::Map<const Mat6>(vp.data());
     K = (R + B.transpose() * P_new * B).ldlt().solve(B.transpose() * P_new * A);
     const bool done = (P_new - P).norm() <= 1e-14 * P_new.norm();
@@ -178,7 +181,7 @@ TEST_CASE("LTI at the paper's scale: sigma = 1 ms, Q = 1e8 I, R = 10 I", "[gaing
   // ill-conditioned here: all 12 eigenvalues crowd around 1).
   Mat36 K0 = Mat36::Zero();
   for (int j = 0; j < 3; ++j) K0(j, j) = 100.0 / m_inv(j), K0(j, j + 3) = 20.0 / m_inv(j);
-  Eigen::EigenSolver<Mat6> es(A - B * K0, false);
+  Eigen::EigenSolver<MatrixXd> es(MatrixXd(A - B * K0), false);
   REQUIRE(es.eigenvalues().cwiseAbs().maxCoeff() < 1.0);
   const Mat6 P_ref = dare_by_newton(A, B, Q, R, K0);
   const Mat36 K_ref = dare_gain(A, B, R, P_ref);

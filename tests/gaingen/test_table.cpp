@@ -5,6 +5,7 @@
 #include "repetita/gaingen/emit.hpp"
 #include "repetita/gaingen/generate.hpp"
 #include "repetita/gaingen/riccati.hpp"
+#include "repetita/gaingen/stability.hpp"
 #include "repetita/tables/gaingen_small.hpp"
 #include "repetita/tables/paper_70.hpp"
 #include "repetita/tables/paper_95.hpp"
@@ -12,7 +13,6 @@
 #include <catch2/catch.hpp>
 #include <zlib.h>
 
-#include <Eigen/Eigenvalues>
 
 #include <cmath>
 #include <cstdlib>
@@ -255,8 +255,7 @@ TEST_CASE("Monodromy spectral radius: rescaled product equals the plain one wher
   const GeneratedTable<3>& t = small_table();
   Mat6 phi = Mat6::Identity();
   for (const StepDetail<3>& s : t.full) phi = (s.A - s.B * s.K) * phi;
-  Eigen::EigenSolver<Mat6> es(phi, false);
-  const double rho = es.eigenvalues().cwiseAbs().maxCoeff();
+  const double rho = spectral_radius(phi);  // of the plain product: what is checked is the rescaling
   REQUIRE(rho > 1e-250);  // no underflow at this size
   CHECK(t.diag.monodromy_spectral_radius == Approx(rho).epsilon(1e-6));
   CHECK(t.diag.monodromy_spectral_radius < 1.0);

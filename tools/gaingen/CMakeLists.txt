@@ -1,20 +1,26 @@
 # Gain-table generator: library (used by the CLI, the tests and the SIL runner), CLI,
 # benchmark. Host only, double precision.
+# The controller-config loader is a library of its own: the TOML fuzzer and the config
+# tests need it without the generator's template-heavy numerics.
+add_library(repetita_gaingen_config src/config.cpp)
+target_include_directories(repetita_gaingen_config PUBLIC include)
+target_link_libraries(repetita_gaingen_config
+  PUBLIC repetita::model repetita_trajectory repetita_firmware_headers Eigen3::Eigen
+  PRIVATE repetita_can_codec)  # the [bus] kind check: the codec's bus-load counters
+repetita_warnings(repetita_gaingen_config)
+
 add_library(repetita_gaingen
-  src/config.cpp
   src/riccati.cpp
   src/generate.cpp
   src/emit.cpp
   src/stability.cpp
 )
 add_library(repetita::gaingen ALIAS repetita_gaingen)
-target_include_directories(repetita_gaingen PUBLIC include)
 find_package(ZLIB REQUIRED)  # the table's CRC-32 (data_crc32), table-driven
 find_package(Threads REQUIRED)  # emit and the loop check use the second core
 target_link_libraries(repetita_gaingen
-  PUBLIC repetita::model repetita_trajectory repetita_firmware_headers Eigen3::Eigen
+  PUBLIC repetita_gaingen_config
   PRIVATE repetita_firmware repetita_firmware_testing nlohmann_json::nlohmann_json
-          repetita_can_codec  # the [bus] kind check: the codec's bus-load counters
           ZLIB::ZLIB Threads::Threads)
 repetita_warnings(repetita_gaingen)
 # The generator is a build tool that runs at every table rebuild: compile it optimised

@@ -26,6 +26,12 @@ template <int N>
   throw ConfigError(cfg.file + ": " + key + ": expected " + expected + ", got " + got);
 }
 
+// The weights' eigenvalues, for validation only: one dynamic-size solver serves Q and R
+// of every joint count (fixed-size ones would each compile separately).
+Eigen::VectorXd symmetric_eigenvalues(const Eigen::MatrixXd& m) {
+  return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(m, Eigen::EigenvaluesOnly).eigenvalues();
+}
+
 // A square matrix given either as `<key>_diag = [n numbers]` or `<key> = [[n] x n]`.
 template <int n>
 Eigen::Matrix<double, n, n> read_weight(const config::Fields& f, const toml::table& t, const std::string& key) {
@@ -207,29 +213,25 @@ void validate(const ControllerConfig<N>& cfg) {
   };
   sym_check(cfg.Q, weight_key("Q"));
   sym_check(cfg.R, weight_key("R"));
+  const Eigen::VectorXd q_eig = symmetric_eigenvalues(cfg.Q);
   {
-    Eigen::SelfAdjointEigenSolver<StateMat<N>> es(cfg.Q);
-    const double lo = es.eigenvalues().minCoeff();
-    const double hi = std::max(1.0, es.eigenvalues().cwiseAbs().maxCoeff());
+    const double lo = q_eig.minCoeff();
+    const double hi = std::max(1.0, q_eig.cwiseAbs().maxCoeff());
     if (lo < -1e-12 * hi) fail(cfg, weight_key("Q"), "a positive semi-definite matrix", "min eigenvalue " + num(lo));
   }
   // A design worth running: Q penalises some state (Q = 0 is no feedback at all), and
   // the weights stay where the Riccati recursion and the float32 gains are meaningful
   // (the paper: Q = 1e8 I, R = 10 I, a ratio of 1e7).
-  double q_max = 0.0;
+  const double q_max = q_eig.maxCoeff();
+  if (!(q_max > 0.0)) fail(cfg, weight_key("Q"), "a weight that penalises some state", "Q = 0");
+  if (!(q_max <= 1e15)) fail(cfg, weight_key("Q"), "eigenvalues <= 1e15", "max eigenvalue " + num(q_max));
   {
-    Eigen::SelfAdjointEigenSolver<StateMat<N>> es(cfg.Q);
-    q_max = es.eigenvalues().maxCoeff();
-    if (!(q_max > 0.0)) fail(cfg, weight_key("Q"), "a weight that penalises some state", "Q = 0");
-    if (!(q_max <= 1e15)) fail(cfg, weight_key("Q"), "eigenvalues <= 1e15", "max eigenvalue " + num(q_max));
-  }
-  {
-    Eigen::SelfAdjointEigenSolver<Mat<N>> es(cfg.R);
-    const double lo = es.eigenvalues().minCoeff();
+    const Eigen::VectorXd r_eig = symmetric_eigenvalues(cfg.R);
+    const double lo = r_eig.minCoeff();
     if (!(lo > 0.0)) fail(cfg, weight_key("R"), "a positive definite matrix", "min eigenvalue " + num(lo));
-    if (!(lo >= 1e-9) || !(es.eigenvalues().maxCoeff() <= 1e12))
+    if (!(lo >= 1e-9) || !(r_eig.maxCoeff() <= 1e12))
       fail(cfg, weight_key("R"), "eigenvalues in [1e-9, 1e12]",
-           "[" + num(lo) + ", " + num(es.eigenvalues().maxCoeff()) + "]");
+           "[" + num(lo) + ", " + num(r_eig.maxCoeff()) + "]");
     if (!(q_max / lo <= 1e14))
       fail(cfg, weight_key("Q"), "max eig(Q) / min eig(R) <= 1e14 (the paper: 1e7)", num(q_max / lo));
   }

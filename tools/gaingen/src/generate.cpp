@@ -7,7 +7,6 @@
 #include "periods.hpp"
 
 #include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
 #include <zlib.h>
 
 #include <array>
@@ -32,13 +31,6 @@ template <int R, int C>
 void put(float* dst, const Eigen::Matrix<double, R, C>& m) {  // row-major float32
   for (int i = 0; i < R; ++i)
     for (int j = 0; j < C; ++j) dst[i * C + j] = static_cast<float>(m(i, j));
-}
-
-// A diagnostic (nothing of the table depends on it): one dynamic-size solver serves
-// every joint count and compiles once.
-double spectral_radius(const Eigen::MatrixXd& m) {
-  Eigen::EigenSolver<Eigen::MatrixXd> es(m, false);
-  return es.eigenvalues().cwiseAbs().maxCoeff();
 }
 
 // Fields of a TableStep as one flat float array (the struct is unpadded float32).

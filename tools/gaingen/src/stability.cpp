@@ -96,6 +96,10 @@ void store(State<N>& st, VecX& v, int at) {
 
 }  // namespace
 
+double spectral_radius(const Eigen::MatrixXd& m) {
+  return Eigen::EigenSolver<Eigen::MatrixXd>(m, false).eigenvalues().cwiseAbs().maxCoeff();
+}
+
 template <int N>
 std::vector<LoopStability> check_loop_stability(const GeneratedTable<N>& table, const ControllerConfig<N>& cfg,
                                                 const std::vector<double>& inductance_scales) {
@@ -181,7 +185,7 @@ std::vector<LoopStability> check_loop_stability(const GeneratedTable<N>& table, 
         e(i) = 1.0;  // the map is affine: a unit probe is exact up to float32 rounding
         phi.col(i) = step(e) - f0;
       }
-      rho[p] = Eigen::EigenSolver<MatX>(phi, false).eigenvalues().cwiseAbs().maxCoeff();
+      rho[p] = spectral_radius(phi);
     }
   };
   // Two threads when there is enough to share (the CLI's check: 100 points); the verdict

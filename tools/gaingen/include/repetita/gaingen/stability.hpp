@@ -32,6 +32,10 @@ std::vector<LoopStability> check_loop_stability(const GeneratedTable<N>& table, 
                                                 const std::vector<double>& inductance_scales,
                                                 const std::function<const StepDetail<N>&(std::size_t k)>& detail_at);
 
+// rho(m), the largest eigenvalue modulus. One dynamic-size solver serves every joint
+// count and every caller (the diagnostics, the loop check), so it compiles once.
+double spectral_radius(const Eigen::MatrixXd& m);
+
 // The spacing of the steps the check visits: at most 100 stored steps, evenly spread
 // over the period (every 200 ms of the paper's 20 s period).
 template <int N>
