@@ -50,7 +50,7 @@ std::vector<std::uint8_t> input_of(const testing::OwnedTable<N>& t, std::uint8_t
   append(v, t.header);
   for (const TableStep<N>& s : t.steps) append(v, s);
   for (int k = 0; k < ticks; ++k) {
-    v.push_back(static_cast<std::uint8_t>(k % 8 == 5 ? 0x08u : 0x08u | (k % 5)));
+    v.push_back(static_cast<std::uint8_t>(k % 8 == 5 ? 0x08u : 0x08u | static_cast<unsigned>(k % 5)));
     for (int j = 0; j < N; ++j) append(v, 1.f + 0.01f * float(j));           // q
     for (int j = 0; j < N; ++j) append(v, 0.1f * float(j % 3) - 0.1f);      // qd
     append(v, 1e-3f);                                                         // period

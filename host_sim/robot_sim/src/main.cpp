@@ -232,7 +232,7 @@ int main(int argc, char** argv) {
     std::string max_e;
     for (int i = 0; i < N; ++i) {
       char b[32];
-      std::snprintf(b, sizeof b, "%s%.3g", i == 0 ? "" : ", ", s.max_abs_error_rad[static_cast<std::size_t>(i)]);
+      std::snprintf(b, sizeof b, "%s%.3g", i == 0 ? "" : ", ", s.max_abs_error_rad[i]);
       max_e += b;
     }
     std::printf("repetita-sim: %s after %lld ticks: plant max|e| = [%s] rad; bad frames %llu "
