@@ -10,10 +10,14 @@ add_library(repetita::model ALIAS repetita_model)
 target_include_directories(repetita_model PUBLIC model/include)
 target_link_libraries(repetita_model PUBLIC repetita_hal_interfaces Eigen3::Eigen tomlplusplus::tomlplusplus PRIVATE urdfdom::urdfdom_model)
 repetita_warnings(repetita_model)
-# Eigen numerics at -O0 are 10-50x slower; in Debug (the ASan+UBSan preset) use -O1,
-# which keeps debug info, Eigen's asserts and the sanitizers (ASan recommends -O1).
+# Eigen numerics at -O0 are 10-50x slower; in Debug (the ASan+UBSan preset) the tests
+# use -O1 and the model and the plant, which every simulated second runs 40 000 times,
+# -O2 (clang's -O1 leaves Eigen's evaluators out of line: the SIL tests took 1.4x as
+# long, and -O2 compiles these files no slower here). Debug info, Eigen's asserts and
+# the sanitizers stay.
 set(REPETITA_DEBUG_O1 $<$<CONFIG:Debug>:-O1>)
-target_compile_options(repetita_model PRIVATE ${REPETITA_DEBUG_O1})
+set(REPETITA_DEBUG_O2 $<$<CONFIG:Debug>:-O2>)
+target_compile_options(repetita_model PRIVATE ${REPETITA_DEBUG_O2})
 
 # The true plant (repetita::sim): true parameters, motors, disturbance, measurement.
 add_library(repetita_plant plant/src/plant.cpp)
@@ -21,7 +25,7 @@ add_library(repetita::plant ALIAS repetita_plant)
 target_include_directories(repetita_plant PUBLIC plant/include)
 target_link_libraries(repetita_plant PUBLIC repetita::model)
 repetita_warnings(repetita_plant)
-target_compile_options(repetita_plant PRIVATE ${REPETITA_DEBUG_O1})
+target_compile_options(repetita_plant PRIVATE ${REPETITA_DEBUG_O2})
 
 # Scenarios (gains/sim*.toml): read by the SIL runner and the robot-sim process.
 add_library(repetita_scenario scenario/src/scenario.cpp)
