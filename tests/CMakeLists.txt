@@ -1,8 +1,9 @@
 # Catch2 tests, one folder per area; every area links the shared Catch2 main.
 add_library(repetita_catch_main STATIC catch_main.cpp)
 target_link_libraries(repetita_catch_main PUBLIC Catch2::Catch2)
-# Catch2's runner (one header of ~17 000 lines) took ~50 s at -O2; how fast it runs is
-# immaterial next to the tests, so it is compiled unoptimised in every build type.
+# Catch2's runner (one header of ~17 000 lines) took 50 s to compile in Release (-O3)
+# and takes 17 s at -O0; how fast it runs is immaterial next to the tests, so it is
+# compiled unoptimised in every build type.
 target_compile_options(repetita_catch_main PRIVATE -O0)
 
 add_subdirectory(model)

@@ -13,7 +13,6 @@
 #include <catch2/catch.hpp>
 #include <zlib.h>
 
-
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
