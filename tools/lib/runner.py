@@ -9,6 +9,8 @@ Children: child processes that end with the runner (tools/hil, tools/faults/run,
     tools/reproduce, tools/realistic). SIGTERM, SIGINT or SIGHUP to the runner is
     passed on to every child still running (with-vcan then stops its guest and removes
     its temporaries); the runner waits for them and exits 128 + signal.
+SCHED_BATCH, CandumpLog (tools/hil, tools/faults/run): the independent bus logger,
+    `candump -l` under SCHED_BATCH, its log renamed to the runner's file at the end.
 """
 import argparse
 import math
@@ -16,6 +18,7 @@ import os
 import signal
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -153,3 +156,49 @@ class Children:
         print(f"{Path(sys.argv[0]).name}: stopped by signal {signum}; "
               f"{len(live)} child process(es) ended", file=sys.stderr)
         os._exit(128 + signum)
+
+
+# util-linux chrt: run a command under SCHED_BATCH (no privilege needed). A woken batch
+# task does not preempt the running one: it runs once the running task waits or its
+# slice ends, and then finds everything queued for it meanwhile.
+SCHED_BATCH = ["chrt", "--batch", "0"]
+
+
+class CandumpLog:
+    """`candump -l -s 2 -r RCVBUF IFACE` (can-utils), the independent bus logger, writing
+    the whole bus to `path` in candump's log format (as `-L`).
+
+    -l writes candump's own log file through stdio's buffer, one write(2) per ~4 KB;
+    `-L` into a redirected stdout flushes after every frame: a third of candump's
+    syscalls, in a UML guest where each costs tens of us (docs/protocol.md "Measured
+    here"). -l names its file by the clock in the working directory, so candump runs in
+    a fresh directory of its own next to `path` (.candump-*), and stop() renames the file
+    to `path`. `live` is the file while candump writes it. candump runs under SCHED_BATCH:
+    it never preempts the nodes it records (the large receive buffer holds what they
+    send meanwhile; with the default one candump dropped ~140 of 70,000 frames in a
+    loaded guest)."""
+
+    def __init__(self, kids, iface, path, rcvbuf=16777216, start_timeout_s=10.0):
+        self.path = Path(path)
+        self.dir = Path(tempfile.mkdtemp(prefix=".candump-", dir=self.path.parent))
+        self.proc = kids.popen([*SCHED_BATCH, "candump", "-l", "-s", "2", "-r", str(rcvbuf), iface],
+                               cwd=self.dir, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        t_end = time.monotonic() + start_timeout_s
+        while not list(self.dir.glob("candump-*.log")) and self.proc.poll() is None and time.monotonic() < t_end:
+            time.sleep(0.02)
+        logs = list(self.dir.glob("candump-*.log"))
+        if len(logs) != 1:
+            if self.proc.poll() is None:
+                self.proc.kill()
+            self.proc.wait()
+            raise RuntimeError(f"candump -l {iface}: expected one log file in {self.dir} within {start_timeout_s:g} s, "
+                               f"found {len(logs)} (candump exit status {self.proc.returncode})")
+        self.live = logs[0]
+
+    def stop(self):
+        """SIGINT (candump flushes its file and exits), then the file becomes `path`."""
+        self.proc.send_signal(signal.SIGINT)
+        self.proc.wait()
+        os.replace(self.live, self.path)
+        self.dir.rmdir()
+        self.live = self.path
