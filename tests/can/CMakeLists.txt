@@ -68,6 +68,15 @@ set_tests_properties(can.with_vcan_kill9 PROPERTIES LABELS "hil;can" RESOURCE_LO
                      TIMEOUT 90
                      PASS_REGULAR_EXPRESSION "with-vcan killed: [1-9][0-9]* guest processes before, 0 processes left, 0 temporaries left")
 
+# The guest on one host CPU: WITH_VCAN_CPU=0 puts every process of the instance (found by
+# its umid) on CPU 0; a CPU the process may not use is refused (125, naming the variable).
+add_test(NAME can.with_vcan_cpu
+         COMMAND sh -c "WITH_VCAN_CPU=99999 WITH_VCAN_MODE=uml \"$0\" true 2>&1; echo bad cpu: exit status $?; WITH_VCAN_CPU=0 WITH_VCAN_MODE=uml \"$0\" --timeout 60 sleep 6 & p=$!; i=0; while [ $i -lt 300 ] && ! ps -eo args | grep -q \"[u]mid=wv$p-\"; do sleep 0.1; i=$((i+1)); done; sleep 1; a=$(for q in $(pgrep -f \"umid=wv$p-\"); do taskset -pc $q; done | sed 's/.*: //' | sort -u | paste -sd, -); wait $p; echo guest processes on CPUs [$a], exit status $?"
+                 ${WITH_VCAN})
+set_tests_properties(can.with_vcan_cpu PROPERTIES LABELS "hil;can" RESOURCE_LOCK repetita_uml_guest
+                     TIMEOUT 90
+                     PASS_REGULAR_EXPRESSION "WITH_VCAN_CPU: expected .*got '99999'.*bad cpu: exit status 125.*guest processes on CPUs \\[0\\], exit status 0")
+
 # SocketCAN transport over a real vcan0, through tools/with-vcan (UML here).
 # ASan cannot run inside User-Mode Linux (its shadow memory does not fit in the guest's
 # address space), so sanitizer builds make this binary with UBSan only, from sources,
